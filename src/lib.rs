@@ -35,6 +35,7 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod output;
+pub mod post;
 pub mod solver;
 
 pub use error::{DeckError, Error, RunError};

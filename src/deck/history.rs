@@ -318,6 +318,7 @@ impl Reader {
                     fixed_increment: None,
                     bulk_viscosity: (0.06, 1.2),
                 },
+                frequency: None,
                 nlgeom,
                 boundaries: Vec::new(),
                 cloads: Vec::new(),
@@ -346,7 +347,7 @@ impl Reader {
                 step.origin.clone(),
                 Some("*Step"),
                 format!(
-                    "step '{}' has no *Dynamic, Explicit (the only procedure railfe runs)",
+                    "step '{}' has no procedure (*Dynamic, Explicit or *Frequency)",
                     step.name
                 ),
             ));
@@ -401,11 +402,54 @@ impl Reader {
         };
         let s = self.step_mut(b)?;
         if s.has_dynamic {
-            return Err(b.error("a step takes one *Dynamic"));
+            return Err(b.error("a step takes one procedure (*Dynamic or *Frequency)"));
         }
         s.has_dynamic = true;
         s.step.explicit.time_period = time_period;
         s.step.explicit.fixed_increment = fixed_increment;
+        Ok(())
+    }
+
+    /// `*Frequency[, eigensolver=LANCZOS][, normalization=MASS|DISPLACEMENT]`: one data line
+    /// (number of eigenvalues, min frequency, max frequency, shift point in (cycles/time)^2).
+    pub(super) fn frequency(&mut self, b: &Block) -> Result<(), DeckError> {
+        b.check_params(&["EIGENSOLVER", "NORMALIZATION"])?;
+        b.choice("EIGENSOLVER", &["LANCZOS"], "LANCZOS")?;
+        b.choice("NORMALIZATION", &["MASS"], "MASS")?;
+        let lines = b.lines("number of eigenvalues, [min frequency], [max frequency], [shift]")?;
+        b.at_most_lines(1)?;
+        let d = &lines[0];
+        b.at_most_fields(d, 4)?;
+        let n = b.label(d, 0, "number of eigenvalues")?;
+        if n < 1 {
+            return Err(b.error_at(d, format!("number of eigenvalues must be at least 1, read {n}")));
+        }
+        let optional = |i: usize, what: &str| -> Result<Option<f64>, DeckError> {
+            let Some(v) = b.opt_real(d, i, what)? else {
+                return Ok(None);
+            };
+            if v < 0.0 {
+                return Err(b.error_at(d, format!("{what} must not be negative, read {v}")));
+            }
+            Ok(Some(v))
+        };
+        let step = FrequencyStep {
+            num_eigen: n as usize,
+            min_frequency: optional(1, "minimum frequency (Hz)")?,
+            max_frequency: optional(2, "maximum frequency (Hz)")?,
+            shift: optional(3, "shift point ((cycles/time)^2)")?,
+        };
+        if let (Some(lo), Some(hi)) = (step.min_frequency, step.max_frequency) {
+            if hi <= lo {
+                return Err(b.error_at(d, format!("maximum frequency {hi} is not above the minimum {lo}")));
+            }
+        }
+        let s = self.step_mut(b)?;
+        if s.has_dynamic {
+            return Err(b.error("a step takes one procedure (*Dynamic or *Frequency)"));
+        }
+        s.has_dynamic = true;
+        s.step.frequency = Some(step);
         Ok(())
     }
 

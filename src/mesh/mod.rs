@@ -2,3 +2,4 @@
 //! bypass it.
 
 pub mod block;
+pub mod jointed_rail_2d;

@@ -530,10 +530,27 @@ pub struct ExplicitStep {
     pub bulk_viscosity: (f64, f64),
 }
 
+/// `*Frequency`: natural frequencies and mode shapes of the model about its reference
+/// configuration, with the step's zero-valued boundary conditions.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FrequencyStep {
+    /// Number of eigenvalues wanted (data field 1).
+    pub num_eigen: usize,
+    /// Lowest and highest frequency of interest in Hz (fields 2 and 3; `None` when blank).
+    pub min_frequency: Option<f64>,
+    pub max_frequency: Option<f64>,
+    /// Shift point in (cycles/time)^2 (field 4): the eigenvalues nearest to it are found.
+    pub shift: Option<f64>,
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Step {
     pub name: String,
     pub explicit: ExplicitStep,
+    /// Set for a `*Frequency` step: it extracts modes instead of integrating in time, and
+    /// `explicit` is unused.
+    #[serde(default)]
+    pub frequency: Option<FrequencyStep>,
     pub nlgeom: bool,
     /// Boundary conditions active in this step (ABAQUS propagation from earlier steps and
     /// `op=NEW` already resolved); model-level boundaries are in `Model::boundaries`.

@@ -12,6 +12,7 @@ pub mod bulk_viscosity;
 pub mod contact;
 pub mod energy;
 pub mod explicit;
+pub mod frequency;
 pub mod loads;
 pub mod prepare;
 pub mod requests;
