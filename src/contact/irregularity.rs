@@ -35,6 +35,44 @@ pub fn cosine_dip(x: f64, depth: f64, wavelength: f64, start: f64) -> f64 {
     }
 }
 
+/// d/dx of [`cosine_dip`]: the slope of the rail top, which tilts the contact normal.
+/// At the joint (the V) the right-hand slope is returned.
+#[inline]
+pub fn cosine_dip_slope(x: f64, depth: f64, wavelength: f64, start: f64) -> f64 {
+    let s = x - start;
+    if wavelength.is_nan() || wavelength <= 0.0 || s < 0.0 || s > 0.5 * wavelength {
+        return 0.0;
+    }
+    let k = 2.0 * PI / wavelength;
+    let sin = (k * s).sin();
+    if s < 0.25 * wavelength {
+        -depth * k * sin
+    } else {
+        depth * k * sin
+    }
+}
+
+/// d/dx of [`table_profile`]: the slope of the segment holding x (0 outside the table).
+#[inline]
+pub fn table_slope(points: &[(f64, f64)], x: f64) -> f64 {
+    let (Some(first), Some(last)) = (points.first(), points.last()) else {
+        return 0.0;
+    };
+    if points.len() < 2 || x < first.0 || x > last.0 {
+        return 0.0;
+    }
+    let i = points
+        .windows(2)
+        .position(|w| x <= w[1].0)
+        .unwrap_or(points.len() - 2);
+    let (x0, y0) = points[i];
+    let (x1, y1) = points[i + 1];
+    if x1 <= x0 {
+        return 0.0;
+    }
+    (y1 - y0) / (x1 - x0)
+}
+
 /// A measured profile: (x, elevation) points with x increasing, elevation in the sign of
 /// [`cosine_dip`] (negative below nominal). Linear interpolation; zero outside the table
 /// (the Model's convention), so a table should start and end at zero to avoid a step.
@@ -70,6 +108,30 @@ mod tests {
     const H: f64 = 0.4e-3;
     const LAMBDA: f64 = 2.0;
     const X0: f64 = 3.0;
+
+    #[test]
+    fn slopes_are_the_derivatives_of_the_profiles() {
+        // Central differences of the profile (step 1e-6 m: truncation ~ h k^3 step^2,
+        // far below the 1e-6 relative tolerance) away from the V and the table corners.
+        let d = 1e-6;
+        for x in [3.1, 3.3, 3.6, 3.9] {
+            let fd =
+                (cosine_dip(x + d, H, LAMBDA, X0) - cosine_dip(x - d, H, LAMBDA, X0)) / (2.0 * d);
+            let s = cosine_dip_slope(x, H, LAMBDA, X0);
+            assert!(
+                (s - fd).abs() < 1e-6 * (2.0 * PI * H / LAMBDA),
+                "{x}: {s} vs {fd}"
+            );
+        }
+        // The slope jumps from -2 pi h / lambda to +2 pi h / lambda at the joint.
+        let k = 2.0 * PI * H / LAMBDA;
+        assert!((cosine_dip_slope(X0 + 0.25 * LAMBDA - 1e-9, H, LAMBDA, X0) + k).abs() < 1e-9 * k);
+        assert!((cosine_dip_slope(X0 + 0.25 * LAMBDA, H, LAMBDA, X0) - k).abs() < 1e-9 * k);
+        let t = [(0.0, 0.0), (1.0, -2e-3), (2.0, 0.0)];
+        assert_eq!(table_slope(&t, 0.5), -2e-3);
+        assert_eq!(table_slope(&t, 1.5), 2e-3);
+        assert_eq!(table_slope(&t, 2.5), 0.0);
+    }
 
     #[test]
     fn dip_reaches_depth_at_the_joint_and_vanishes_outside() {

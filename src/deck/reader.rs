@@ -33,7 +33,7 @@ pub const ELEMENT_OUTPUT_VARIABLES: &[&str] = &[
 
 /// Whole-model energies (`*Energy Output`, history `variable=PRESELECT`).
 pub const ENERGY_OUTPUT_VARIABLES: &[&str] = &[
-    "ALLKE", "ALLIE", "ALLSE", "ALLAE", "ALLVD", "ALLPD", "ALLWK", "ETOTAL",
+    "ALLKE", "ALLIE", "ALLSE", "ALLAE", "ALLVD", "ALLPD", "ALLFD", "ALLWK", "ETOTAL",
 ];
 
 /// Field output `variable=PRESELECT`, as railfe defines it (ABAQUS/Explicit's preselection

@@ -1004,6 +1004,21 @@ impl Pair {
             .sum()
     }
 
+    /// d profile / dx at x.
+    fn profile_slope(&self, x: f64) -> f64 {
+        self.profiles
+            .iter()
+            .map(|p| match p {
+                IrregularityProfile::CosineDip {
+                    depth,
+                    wavelength,
+                    start,
+                } => irregularity::cosine_dip_slope(x, *depth, *wavelength, *start),
+                IrregularityProfile::Table(t) => irregularity::table_slope(t, x),
+            })
+            .sum()
+    }
+
     /// Current corner positions of facet `i` (beam facets moved to their fibre) and the
     /// offset vector.
     fn facet_geometry(
@@ -1612,7 +1627,16 @@ impl Pair {
         }
         self.points[0].friction = ft;
         energy.elastic += stored;
-        let fnv = scale(n, normal_force);
+        // The irregularity tilts the normal: the penetration R - d + profile(x_q) grows by
+        // profile' per unit of wheel travel along the rail tangent t, so the force
+        // -dE/dc on the wheel is F (n - profile' t) (a downhill slope pushes the wheel on).
+        let tangent = [n[1], -n[0], 0.0];
+        let slope = self.profile_slope(q[0]);
+        let fnv = [
+            normal_force * (n[0] - slope * tangent[0]),
+            normal_force * (n[1] - slope * tangent[1]),
+            0.0,
+        ];
         let force = [fnv[0] + ft[0], fnv[1] + ft[1], 0.0];
         // On the wheel: at q, about the centre; on the rail the opposite at its fibre point.
         sink.add(w.centre, force, sub(q, c));
@@ -1981,6 +2005,36 @@ mod tests {
         let mut set = ContactSet::build(&m, true).unwrap();
         let e = eval(&mut set, &m, &u, &u);
         assert!(e.f.iter().all(|f| f == &[0.0; 3]));
+    }
+
+    #[test]
+    fn a_sloping_rail_top_pushes_the_wheel_along_it() {
+        // A measured profile sloping down by 2 mm/m under the wheel (table -1e-5 at x =
+        // 0.33 to -4.1e-4 at 0.53: elevation -2.1e-4 at the contact point x = 0.43): the
+        // force on the wheel is F (n - s t) with n = up, t = +x, s = -2e-3: a horizontal
+        // push +2e-3 F downhill, F = C_H (delta + profile)^1.5 (energy-consistent: the
+        // penetration grows by -s per metre of travel). Tolerance 1e-6 as above.
+        let delta = 4e-4;
+        let table = "*Rail Irregularity, type=TABLE, pair=WR\n0.33, -1e-5\n0.53, -4.1e-4\n";
+        let m = wheel_on_rail(delta, table);
+        let mut set = ContactSet::build(&m, true).unwrap();
+        let u = vec![[0.0; 3]; m.nodes.len()];
+        let e = eval(&mut set, &m, &u, &u);
+        let f = 1e11 * (delta - 2.1e-4_f64).powf(1.5);
+        let wheel = node(&m, 100);
+        assert!(
+            (-e.f[wheel][1] / f - 1.0).abs() < 1e-6,
+            "{} vs {f}",
+            -e.f[wheel][1]
+        );
+        assert!(
+            (-e.f[wheel][0] / (2e-3 * f) - 1.0).abs() < 1e-6,
+            "{}",
+            -e.f[wheel][0]
+        );
+        // The rail takes the opposite: the pair is in equilibrium.
+        let (net, _) = resultant(&m, &e, &u);
+        assert!(net.iter().all(|v| v.abs() < 1e-9 * f), "{net:?}");
     }
 
     #[test]
