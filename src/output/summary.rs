@@ -47,6 +47,9 @@ pub struct Summary {
     /// Contact pairs and what their search cost, when the model has contact.
     pub contact: Option<ContactSummary>,
     pub files: Files,
+    /// Natural frequencies (Hz) found by `*Frequency` steps, ascending per step.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub frequencies: Vec<f64>,
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -75,7 +78,11 @@ pub struct Files {
     pub history_csv: Option<String>,
     pub energy_csv: Option<String>,
     pub sta: String,
+    /// PNG figures of the run (written by `railfe run` after the solver).
     pub plots: Vec<String>,
+    /// frequencies.csv and the mode-shape .pvd of `*Frequency` steps.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub modes: Vec<String>,
 }
 
 /// Write `summary` as pretty JSON to `path`, atomically.
@@ -186,6 +193,24 @@ pub fn print_summary(summary: &Summary) -> String {
     for plot in &f.plots {
         let _ = writeln!(out, "  plot      {plot}");
     }
+    for file in &f.modes {
+        let _ = writeln!(out, "  modes     {file}");
+    }
+    if !s.frequencies.is_empty() {
+        let shown: Vec<String> = s
+            .frequencies
+            .iter()
+            .take(8)
+            .map(|f| format!("{f:.2}"))
+            .collect();
+        let more = s.frequencies.len().saturating_sub(8);
+        let tail = if more > 0 {
+            format!(" (+{more} more)")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(out, "  frequencies Hz  {}{tail}", shown.join(", "));
+    }
     out
 }
 
@@ -234,7 +259,9 @@ mod tests {
                 energy_csv: None,
                 sta: "out/joint.sta".into(),
                 plots: vec![],
+                modes: vec![],
             },
+            frequencies: vec![],
         }
     }
 

@@ -129,6 +129,9 @@ struct Runner<'o> {
     step_summaries: Vec<StepSummary>,
     progress: Option<Progress>,
     started: Instant,
+    /// Natural frequencies (Hz) of the `*Frequency` steps, and the files they wrote.
+    frequencies: Vec<f64>,
+    mode_files: Vec<String>,
 }
 
 /// The prescribed-motion data of a step, split into deformable dofs and rigid-body
@@ -215,6 +218,8 @@ impl<'o> Runner<'o> {
             step_summaries: Vec::new(),
             progress: None,
             started: Instant::now(),
+            frequencies: Vec::new(),
+            mode_files: Vec::new(),
         })
     }
 
@@ -222,6 +227,10 @@ impl<'o> Runner<'o> {
         let steps = self.engine.model.steps.clone();
         let mut aborted = None;
         for (i, step) in steps.iter().enumerate() {
+            if step.frequency.is_some() {
+                self.frequency_step(step)?;
+                continue;
+            }
             if let Err(e) = self.run_step(step, i == 0)? {
                 aborted = Some(e);
                 break;
@@ -282,6 +291,48 @@ impl<'o> Runner<'o> {
             deformable,
             rigid,
         })
+    }
+
+    /// A `*Frequency` step: modes about the reference configuration, written beside the
+    /// run's other results (frequencies.csv, `<job>_modes.pvd`); the time state is untouched.
+    fn frequency_step(&mut self, step: &Step) -> Result<(), Error> {
+        let started = Instant::now();
+        let modes = super::frequency::extract(&self.engine, step)?;
+        let files = crate::output::modes::write_modes(
+            &self.opts.out_dir,
+            &self.opts.job,
+            &self.engine,
+            &modes,
+        )?;
+        if !self.opts.quiet {
+            for w in &modes.warnings {
+                eprintln!("railfe: warning: {w}");
+            }
+            let shown: Vec<String> = modes
+                .frequencies
+                .iter()
+                .take(6)
+                .map(|f| format!("{f:.2}"))
+                .collect();
+            eprintln!(
+                "railfe: step '{}': {} modes, first {} Hz",
+                step.name,
+                modes.frequencies.len(),
+                shown.join(", ")
+            );
+        }
+        self.frequencies.extend(modes.frequencies.iter().copied());
+        self.mode_files
+            .extend(files.iter().map(|p| p.display().to_string()));
+        self.step_summaries.push(StepSummary {
+            name: step.name.clone(),
+            time_period: 0.0,
+            increments: 0,
+            dt_min: 0.0,
+            dt_max: 0.0,
+            wall_time_s: started.elapsed().as_secs_f64(),
+        });
+        Ok(())
     }
 
     fn run_step(&mut self, step: &Step, first: bool) -> Result<Result<(), RunError>, Error> {
@@ -1101,7 +1152,9 @@ impl<'o> Runner<'o> {
                     .display()
                     .to_string(),
                 plots: Vec::new(),
+                modes: self.mode_files.clone(),
             },
+            frequencies: self.frequencies.clone(),
         }
     }
 }
