@@ -1,1 +1,766 @@
-//! (being written)
+//! PNG plots of railfe results: histories against time, generic x-y figures, and the two
+//! figures every run writes next to its CSVs.
+//!
+//! Text is drawn with DejaVu Sans embedded in the binary (`assets/fonts/`, Bitstream Vera
+//! licence beside it) and registered with plotters' `ab_glyph` backend, so no system font,
+//! fontconfig or freetype is needed.
+//!
+//! Histories may hold 100 000 rows; a plot is about 1 100 pixels wide. Each series is
+//! decimated to the minimum and maximum of every pixel column ([`decimate_min_max`]) before
+//! drawing: the picture is the same as with every sample, an impact peak one sample wide
+//! survives, and drawing costs the same for any history length.
+//!
+//! Column selection ([`plot_columns`]): a name given exactly selects that column; otherwise it
+//! selects every column whose name starts with it, so `CFN:` selects all contact-force
+//! columns and `U2` all vertical displacements. Columns measuring the same quantity share a
+//! panel; different quantities (a force and a stress) get one panel each, stacked vertically.
+
+use crate::error::{DeckError, Error};
+use crate::model::Origin;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// Size of a single- or two-panel figure in pixels.
+pub const WIDTH: u32 = 1200;
+pub const HEIGHT: u32 = 700;
+/// Height added per panel beyond two, so stacked panels stay readable.
+const PANEL_HEIGHT: u32 = 300;
+/// Pixel columns a series is decimated to: about the width of a plot area.
+const DRAW_BUCKETS: usize = 1100;
+/// At most this many columns in the fallback history figure of a run.
+const RUN_FIGURE_COLUMNS: usize = 4;
+
+/// The plotters family name the embedded font is registered under; plotters' own default
+/// text (tick labels) asks for it too.
+const FONT_FAMILY: &str = "sans-serif";
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static FONT: Once = Once::new();
+
+/// Tableau 10: distinct colours that stay distinct in print.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// A labelled point drawn on top of the series (e.g. the P1 and P2 impact peaks).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    pub label: String,
+    pub x: f64,
+    pub y: f64,
+}
+
+/// A history CSV read back (`time,<col1>,...`, see `output::history`), column by column.
+#[derive(Clone, Debug, PartialEq)]
+pub struct History {
+    pub path: PathBuf,
+    /// Column names without `time`.
+    pub columns: Vec<String>,
+    pub time: Vec<f64>,
+    /// `values[c][row]` for column `columns[c]`.
+    pub values: Vec<Vec<f64>>,
+}
+
+impl History {
+    pub fn read(path: &Path) -> Result<History, Error> {
+        let file = std::fs::File::open(path)
+            .map_err(|e| Error::io(format!("reading {}", path.display()), e))?;
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(std::io::BufReader::new(file));
+        let csv_error = |line: usize, e: csv::Error| csv_error(path, line, e.to_string());
+        let header = reader.headers().map_err(|e| csv_error(1, e))?.clone();
+        if header.get(0) != Some("time") {
+            return Err(csv_error_msg(path, 1, "the first column must be `time`"));
+        }
+        let columns: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
+        let mut time = Vec::new();
+        let mut values = vec![Vec::new(); columns.len()];
+        let mut record = csv::ByteRecord::new();
+        let mut line = 1;
+        loop {
+            line += 1;
+            match reader.read_byte_record(&mut record) {
+                Ok(false) => break,
+                Ok(true) => {}
+                Err(e) => return Err(csv_error(line, e)),
+            }
+            let mut fields = record.iter().map(parse_value);
+            time.push(fields.next().flatten().ok_or_else(|| bad_row(path, line))?);
+            for column in &mut values {
+                column.push(fields.next().flatten().ok_or_else(|| bad_row(path, line))?);
+            }
+        }
+        Ok(History {
+            path: path.to_path_buf(),
+            columns,
+            time,
+            values,
+        })
+    }
+
+    /// Indices of the columns `specs` select: an exact name, else every column starting with
+    /// it. Order follows `specs`, then the file; a column is selected once.
+    pub fn select(&self, specs: &[String]) -> Result<Vec<usize>, Error> {
+        let mut selected = Vec::new();
+        for spec in specs {
+            let exact = self.columns.iter().position(|c| c == spec);
+            let matches: Vec<usize> = match exact {
+                Some(i) => vec![i],
+                None => (0..self.columns.len())
+                    .filter(|&i| self.columns[i].starts_with(spec.as_str()))
+                    .collect(),
+            };
+            if matches.is_empty() {
+                return Err(csv_error_msg(
+                    &self.path,
+                    1,
+                    format!(
+                        "no column `{spec}` (nor one starting with it); available columns: {}",
+                        self.columns.join(", ")
+                    ),
+                ));
+            }
+            for i in matches {
+                if !selected.contains(&i) {
+                    selected.push(i);
+                }
+            }
+        }
+        Ok(selected)
+    }
+
+    /// The (time, value) pairs of column `c`.
+    pub fn points(&self, c: usize) -> Vec<(f64, f64)> {
+        self.time
+            .iter()
+            .copied()
+            .zip(self.values[c].iter().copied())
+            .collect()
+    }
+}
+
+fn parse_value(field: &[u8]) -> Option<f64> {
+    std::str::from_utf8(field).ok()?.trim().parse().ok()
+}
+
+fn csv_error_msg(path: &Path, line: usize, message: impl Into<String>) -> Error {
+    let origin = Origin {
+        file: path.display().to_string(),
+        line,
+    };
+    DeckError::new(origin, None, message).into()
+}
+
+fn csv_error(path: &Path, line: usize, message: String) -> Error {
+    csv_error_msg(path, line, message)
+}
+
+fn bad_row(path: &Path, line: usize) -> Error {
+    csv_error_msg(path, line, "expected a number in every field")
+}
+
+/// What a history column measures, read from its variable key (the name before `:`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    Force,
+    Moment,
+    Stress,
+    Displacement,
+    Rotation,
+    Velocity,
+    AngularVelocity,
+    Acceleration,
+    AngularAcceleration,
+    Energy,
+    Strain,
+    Other,
+}
+
+impl Quantity {
+    /// `CFN:WHEEL-RAIL` is a force, `MISES:max(JOINTBAR)` a stress, `U2:N12` a
+    /// displacement, `ALLKE` an energy.
+    pub fn of_column(name: &str) -> Quantity {
+        let key = name.split([':', '(']).next().unwrap_or(name);
+        // `U2` -> (`U`, `2`): the component number does not change the quantity.
+        let base = key.trim_end_matches(|c: char| c.is_ascii_digit());
+        match base {
+            "CFN" | "CFS" | "CFT" | "CF" | "RF" | "SF" => Quantity::Force,
+            "RM" | "CM" | "SM" => Quantity::Moment,
+            "MISES" | "S" | "TRESC" | "PRESS" | "CPRESS" => Quantity::Stress,
+            "U" => Quantity::Displacement,
+            "UR" => Quantity::Rotation,
+            "V" => Quantity::Velocity,
+            "VR" => Quantity::AngularVelocity,
+            "A" => Quantity::Acceleration,
+            "AR" => Quantity::AngularAcceleration,
+            "PEEQ" | "E" | "LE" | "PE" => Quantity::Strain,
+            _ if base.starts_with("ALL") || base == "ETOTAL" => Quantity::Energy,
+            _ => Quantity::Other,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Force => "Force",
+            Quantity::Moment => "Moment",
+            Quantity::Stress => "Stress",
+            Quantity::Displacement => "Displacement",
+            Quantity::Rotation => "Rotation",
+            Quantity::Velocity => "Velocity",
+            Quantity::AngularVelocity => "Angular velocity",
+            Quantity::Acceleration => "Acceleration",
+            Quantity::AngularAcceleration => "Angular acceleration",
+            Quantity::Energy => "Energy",
+            Quantity::Strain => "Strain",
+            Quantity::Other => "Value",
+        }
+    }
+
+    /// Display units, largest first, as (size in SI units, symbol).
+    fn units(self) -> &'static [(f64, &'static str)] {
+        match self {
+            Quantity::Force => &[(1e6, "MN"), (1e3, "kN"), (1.0, "N")],
+            Quantity::Moment => &[(1e6, "MN·m"), (1e3, "kN·m"), (1.0, "N·m")],
+            Quantity::Stress => &[(1e6, "MPa"), (1e3, "kPa"), (1.0, "Pa")],
+            Quantity::Displacement => &[(1.0, "m"), (1e-3, "mm"), (1e-6, "µm")],
+            Quantity::Rotation => &[(1.0, "rad"), (1e-3, "mrad")],
+            Quantity::Velocity => &[(1.0, "m/s"), (1e-3, "mm/s")],
+            Quantity::AngularVelocity => &[(1.0, "rad/s")],
+            Quantity::Acceleration => &[(1.0, "m/s²")],
+            Quantity::AngularAcceleration => &[(1.0, "rad/s²")],
+            Quantity::Energy => &[(1e6, "MJ"), (1e3, "kJ"), (1.0, "J")],
+            Quantity::Strain => &[(1.0, "-")],
+            Quantity::Other => &[(1.0, "")],
+        }
+    }
+
+    /// The unit that shows values up to `max_abs` with 1 to 3 digits before the point
+    /// (0.12e9 Pa -> MPa, 2.5e-3 m -> mm).
+    pub fn display_unit(self, max_abs: f64) -> (f64, &'static str) {
+        let units = self.units();
+        let fits = units.iter().find(|(size, _)| max_abs >= *size);
+        *fits.unwrap_or(&units[units.len() - 1])
+    }
+
+    /// The axis label for this quantity in the unit `symbol`: `Force (kN)`.
+    fn axis_label(self, symbol: &str) -> String {
+        if symbol.is_empty() {
+            self.name().to_string()
+        } else {
+            format!("{} ({symbol})", self.name())
+        }
+    }
+}
+
+/// At most two points per bucket of equal x width: the smallest and the largest y, in their
+/// original order. Drawn as a line this is pixel-identical to the full series when the
+/// buckets are pixel columns, and every extreme (a one-sample impact spike) survives.
+/// Non-finite points are dropped. A series that is short, or whose x is not
+/// non-decreasing (an x-y curve rather than a signal), is returned as it is.
+pub fn decimate_min_max(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
+    let finite: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    let monotonic = finite.windows(2).all(|w| w[0].0 <= w[1].0);
+    if buckets == 0 || finite.len() <= 2 * buckets || !monotonic {
+        return finite;
+    }
+    let x0 = finite[0].0;
+    let span = finite[finite.len() - 1].0 - x0;
+    if span <= 0.0 {
+        return finite;
+    }
+    let bucket_of = |x: f64| (((x - x0) / span * buckets as f64) as usize).min(buckets - 1);
+    let mut out = Vec::with_capacity(2 * buckets);
+    let mut start = 0;
+    while start < finite.len() {
+        let bucket = bucket_of(finite[start].0);
+        let (mut lo, mut hi) = (start, start);
+        let mut end = start + 1;
+        while end < finite.len() && bucket_of(finite[end].0) == bucket {
+            if finite[end].1 < finite[lo].1 {
+                lo = end;
+            }
+            if finite[end].1 > finite[hi].1 {
+                hi = end;
+            }
+            end += 1;
+        }
+        out.push(finite[lo.min(hi)]);
+        if lo != hi {
+            out.push(finite[lo.max(hi)]);
+        }
+        start = end;
+    }
+    out
+}
+
+/// One chart of a figure: its y label and its series, already in display units.
+struct Panel {
+    y_label: String,
+    series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+impl Panel {
+    /// A panel of history columns of one quantity, in `unit` if given, else in the unit
+    /// that suits their largest value.
+    fn of_columns(
+        history: &History,
+        columns: &[usize],
+        y_label: Option<&str>,
+        unit: Option<(f64, &str)>,
+    ) -> Panel {
+        let quantity = Quantity::of_column(&history.columns[columns[0]]);
+        let max_abs = columns
+            .iter()
+            .flat_map(|&c| history.values[c].iter())
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let (size, symbol) = unit.unwrap_or_else(|| quantity.display_unit(max_abs));
+        let series = columns
+            .iter()
+            .map(|&c| {
+                let points = decimate_min_max(&history.points(c), DRAW_BUCKETS);
+                let scaled = points.into_iter().map(|(t, v)| (t, v / size)).collect();
+                (history.columns[c].clone(), scaled)
+            })
+            .collect();
+        let y_label = match y_label {
+            Some(label) => format!("{label} ({symbol})"),
+            None => quantity.axis_label(symbol),
+        };
+        Panel { y_label, series }
+    }
+}
+
+/// Plot `columns` of the history CSV against time into `png` (see the module comment for
+/// how names select columns and how panels are formed). Returns the path written.
+pub fn plot_columns(
+    history_csv: &Path,
+    columns: &[String],
+    png: &Path,
+    title: &str,
+) -> Result<PathBuf, Error> {
+    let history = History::read(history_csv)?;
+    let selected = history.select(columns)?;
+    let panels = quantity_panels(&history, &selected);
+    draw_figure(png, title, "Time (s)", &panels, &[])
+}
+
+/// The selected columns grouped into one panel per quantity, in order of first appearance.
+fn quantity_panels(history: &History, selected: &[usize]) -> Vec<Panel> {
+    let mut groups: Vec<(Quantity, Vec<usize>)> = Vec::new();
+    for &c in selected {
+        let q = Quantity::of_column(&history.columns[c]);
+        match groups.iter_mut().find(|(g, _)| *g == q) {
+            Some((_, members)) => members.push(c),
+            None => groups.push((q, vec![c])),
+        }
+    }
+    groups
+        .iter()
+        .map(|(_, members)| Panel::of_columns(history, members, None, None))
+        .collect()
+}
+
+/// A generic x-y figure: every series on one chart, in the units the caller states in the
+/// labels. Long monotonic series are decimated like histories.
+pub fn plot_series(
+    png: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<PathBuf, Error> {
+    plot_series_with_markers(png, title, x_label, y_label, series, &[])
+}
+
+/// [`plot_series`] with labelled points drawn on top (e.g. P1 and P2 on a wheel force).
+pub fn plot_series_with_markers(
+    png: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    markers: &[Marker],
+) -> Result<PathBuf, Error> {
+    let panel = Panel {
+        y_label: y_label.to_string(),
+        series: series
+            .iter()
+            .map(|(name, points)| (name.clone(), decimate_min_max(points, DRAW_BUCKETS)))
+            .collect(),
+    };
+    draw_figure(png, title, x_label, &[panel], markers)
+}
+
+/// The figures every run writes next to its CSVs, returned as the paths written:
+/// - `forces_and_stress.png`: the wheel-rail forces (`CFN:*`, kN) and the joint-bar von
+///   Mises stresses (`MISES:*`, MPa), one panel each, if the history has either; otherwise
+///   `history.png` with the first few non-energy columns (none if there are none);
+/// - `energy.png`: the energies of `energy.csv` (columns that stay zero are left out and
+///   named in the title).
+pub fn run_figures(run_dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let mut written = Vec::new();
+    let run_name = run_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let history_csv = run_dir.join("history.csv");
+    if history_csv.exists() {
+        let history = History::read(&history_csv)?;
+        if let Some(path) = history_figure(&history, run_dir, &run_name)? {
+            written.push(path);
+        }
+    }
+    let energy = History::read(&run_dir.join("energy.csv"))?;
+    written.push(energy_figure(&energy, run_dir, &run_name)?);
+    Ok(written)
+}
+
+fn history_figure(
+    history: &History,
+    run_dir: &Path,
+    run_name: &str,
+) -> Result<Option<PathBuf>, Error> {
+    let with_key = |key: &str| -> Vec<usize> {
+        let prefix = format!("{key}:");
+        (0..history.columns.len())
+            .filter(|&c| history.columns[c].starts_with(&prefix))
+            .collect()
+    };
+    let (forces, stresses) = (with_key("CFN"), with_key("MISES"));
+    if !forces.is_empty() || !stresses.is_empty() {
+        let mut panels = Vec::new();
+        if !forces.is_empty() {
+            let kn = Some((1e3, "kN"));
+            panels.push(Panel::of_columns(
+                history,
+                &forces,
+                Some("Wheel-rail force"),
+                kn,
+            ));
+        }
+        if !stresses.is_empty() {
+            let mpa = Some((1e6, "MPa"));
+            let label = Some("Joint-bar von Mises stress");
+            panels.push(Panel::of_columns(history, &stresses, label, mpa));
+        }
+        let title = format!("Wheel-rail force and joint-bar stress — {run_name}");
+        let png = run_dir.join("forces_and_stress.png");
+        return draw_figure(&png, &title, "Time (s)", &panels, &[]).map(Some);
+    }
+    let others: Vec<usize> = (0..history.columns.len())
+        .filter(|&c| Quantity::of_column(&history.columns[c]) != Quantity::Energy)
+        .take(RUN_FIGURE_COLUMNS)
+        .collect();
+    if others.is_empty() {
+        return Ok(None);
+    }
+    let panels = quantity_panels(history, &others);
+    let title = format!("History — {run_name}");
+    let png = run_dir.join("history.png");
+    draw_figure(&png, &title, "Time (s)", &panels, &[]).map(Some)
+}
+
+fn energy_figure(energy: &History, run_dir: &Path, run_name: &str) -> Result<PathBuf, Error> {
+    let (nonzero, zero): (Vec<usize>, Vec<usize>) =
+        (0..energy.columns.len()).partition(|&c| energy.values[c].iter().any(|&v| v != 0.0));
+    let mut title = format!("Energies — {run_name}");
+    if !zero.is_empty() {
+        let names: Vec<&str> = zero.iter().map(|&c| energy.columns[c].as_str()).collect();
+        title.push_str(&format!(" (zero: {})", names.join(", ")));
+    }
+    let panels = if nonzero.is_empty() {
+        // Nothing moved: an empty chart still says so.
+        vec![Panel {
+            y_label: "Energy (J)".to_string(),
+            series: Vec::new(),
+        }]
+    } else {
+        vec![Panel::of_columns(energy, &nonzero, Some("Energy"), None)]
+    };
+    draw_figure(
+        &run_dir.join("energy.png"),
+        &title,
+        "Time (s)",
+        &panels,
+        &[],
+    )
+}
+
+fn register_font() {
+    FONT.call_once(|| {
+        // The bytes are a known-good TTF compiled in, so this cannot fail at run time; the
+        // unit test `embedded_font_registers` checks it.
+        let _ = plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT_BYTES);
+    });
+}
+
+/// Figure height for `panels` stacked charts.
+fn figure_height(panels: usize) -> u32 {
+    HEIGHT.max(100 + PANEL_HEIGHT * panels as u32)
+}
+
+fn draw_figure(
+    png: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+    markers: &[Marker],
+) -> Result<PathBuf, Error> {
+    register_font();
+    let size = (WIDTH, figure_height(panels.len()));
+    let draw_error = |e: &dyn std::fmt::Display| {
+        Error::io(
+            format!("drawing {}", png.display()),
+            std::io::Error::other(e.to_string()),
+        )
+    };
+    let root = BitMapBackend::new(png, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| draw_error(&e))?;
+    let body = root
+        .titled(title, (FONT_FAMILY, 28))
+        .map_err(|e| draw_error(&e))?;
+    let areas = body.split_evenly((panels.len().max(1), 1));
+    for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+        // Markers belong to single-panel figures (plot_series).
+        let marks = if i == 0 { markers } else { &[] };
+        draw_panel(area, panel, x_label, marks).map_err(|e| draw_error(&e))?;
+    }
+    root.present().map_err(|e| draw_error(&e))?;
+    Ok(png.to_path_buf())
+}
+
+fn draw_panel(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    panel: &Panel,
+    x_label: &str,
+    markers: &[Marker],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let points = || panel.series.iter().flat_map(|(_, p)| p.iter());
+    let marker_points = markers.iter().map(|m| (m.x, m.y));
+    let xs = points()
+        .map(|p| p.0)
+        .chain(marker_points.clone().map(|p| p.0));
+    let ys = points().map(|p| p.1).chain(marker_points.map(|p| p.1));
+    let (x0, x1) = padded_range(xs, 0.0);
+    let (y0, y1) = padded_range(ys, 0.05);
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(panel.y_label.as_str())
+        .axis_desc_style((FONT_FAMILY, 20))
+        .label_style((FONT_FAMILY, 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(200, 200, 200))
+        .draw()?;
+    for (i, (name, series)) in panel.series.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        // Dense (decimated) signals read best in 1 px, sparse curves in 2 px.
+        let width = if series.len() > DRAW_BUCKETS { 1 } else { 2 };
+        let style = colour.stroke_width(width);
+        chart
+            .draw_series(LineSeries::new(series.iter().copied(), style))?
+            .label(name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+            });
+    }
+    for marker in markers {
+        let at = (marker.x, marker.y);
+        chart.draw_series(std::iter::once(Circle::new(at, 6, BLACK.filled())))?;
+        let text = format!("{} = {:.4}", marker.label, marker.y);
+        let style = TextStyle::from((FONT_FAMILY, 16).into_font()).color(&BLACK);
+        chart.draw_series(std::iter::once(
+            EmptyElement::at(at) + plotters::element::Text::new(text, (10, -22), style),
+        ))?;
+    }
+    if !panel.series.is_empty() {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT_FAMILY, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// The range of `values` widened by `pad` of its span on each side; a flat or empty set gets
+/// a range around it so the axes can still be drawn.
+fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    if span > 1e-12 * hi.abs().max(lo.abs()) {
+        (lo - pad * span, hi + pad * span)
+    } else {
+        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        (lo - half, hi + half)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_font_registers() {
+        let result = plotters::style::register_font("railfe-test", FontStyle::Normal, FONT_BYTES);
+        assert!(result.is_ok(), "DejaVuSans.ttf must parse as a font");
+    }
+
+    /// A 100 000-sample signal of amplitude 1 with one sample at +10 and one at -7: the
+    /// decimated series must keep both exactly, at their times, in at most 2 points per bucket.
+    #[test]
+    fn decimation_keeps_single_sample_spikes() {
+        let n = 100_000;
+        let mut points: Vec<(f64, f64)> = (0..n)
+            .map(|i| {
+                let t = i as f64 * 1e-5;
+                (t, (2.0 * std::f64::consts::PI * 50.0 * t).sin())
+            })
+            .collect();
+        points[54_321].1 = 10.0;
+        points[77_777].1 = -7.0;
+        let decimated = decimate_min_max(&points, 1000);
+        assert!(decimated.len() <= 2000, "{} points", decimated.len());
+        let max = decimated
+            .iter()
+            .copied()
+            .fold((0.0, f64::MIN), |m, p| if p.1 > m.1 { p } else { m });
+        let min = decimated
+            .iter()
+            .copied()
+            .fold((0.0, f64::MAX), |m, p| if p.1 < m.1 { p } else { m });
+        assert_eq!(max, points[54_321]);
+        assert_eq!(min, points[77_777]);
+        // Order is preserved, so the line is drawn left to right.
+        assert!(decimated.windows(2).all(|w| w[0].0 <= w[1].0));
+    }
+
+    #[test]
+    fn decimation_leaves_short_and_non_monotonic_series_and_drops_non_finite() {
+        let short = [(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0)];
+        assert_eq!(decimate_min_max(&short, 10), vec![(0.0, 1.0), (2.0, 3.0)]);
+        // A closed curve (x goes back): drawing order matters more than size.
+        let circle: Vec<(f64, f64)> = (0..100)
+            .map(|i| (i as f64 * 0.0628).cos())
+            .zip((0..100).map(|i| (i as f64 * 0.0628).sin()))
+            .collect();
+        assert_eq!(decimate_min_max(&circle, 10), circle);
+    }
+
+    #[test]
+    fn quantity_and_unit_from_the_column_name() {
+        assert_eq!(Quantity::of_column("CFN:WHEEL-RAIL"), Quantity::Force);
+        assert_eq!(Quantity::of_column("RF2:N7"), Quantity::Force);
+        assert_eq!(Quantity::of_column("MISES:max(JOINTBAR)"), Quantity::Stress);
+        assert_eq!(Quantity::of_column("S11:E5"), Quantity::Stress);
+        assert_eq!(Quantity::of_column("U2:N12"), Quantity::Displacement);
+        assert_eq!(Quantity::of_column("UR3:N12"), Quantity::Rotation);
+        assert_eq!(Quantity::of_column("V2:WHEEL"), Quantity::Velocity);
+        assert_eq!(Quantity::of_column("A2:N12"), Quantity::Acceleration);
+        assert_eq!(Quantity::of_column("ALLKE"), Quantity::Energy);
+        assert_eq!(Quantity::of_column("ETOTAL"), Quantity::Energy);
+        assert_eq!(Quantity::of_column("PEEQ:max(RAIL)"), Quantity::Strain);
+        assert_eq!(Quantity::of_column("FOO"), Quantity::Other);
+        // The thesis' joint-bar peak 0.12 GPa reads as 120 MPa, 125 kN as kN, 1.5 mm as mm.
+        assert_eq!(Quantity::Stress.display_unit(0.12e9), (1e6, "MPa"));
+        assert_eq!(Quantity::Force.display_unit(125e3), (1e3, "kN"));
+        assert_eq!(Quantity::Displacement.display_unit(1.5e-3), (1e-3, "mm"));
+        assert_eq!(Quantity::Displacement.display_unit(0.0), (1e-6, "µm"));
+        assert_eq!(Quantity::Stress.axis_label("MPa"), "Stress (MPa)");
+    }
+
+    fn history() -> History {
+        History {
+            path: PathBuf::from("run/history.csv"),
+            columns: ["CFN:WHEEL-RAIL", "U2:N12", "U2:N13", "U1:N12"]
+                .map(String::from)
+                .to_vec(),
+            time: vec![0.0, 1.0],
+            values: vec![vec![0.0, 1.0]; 4],
+        }
+    }
+
+    #[test]
+    fn select_by_exact_name_or_prefix_once_each() {
+        let h = history();
+        let specs = [
+            "U2:".to_string(),
+            "CFN:WHEEL-RAIL".to_string(),
+            "U2:N12".to_string(),
+        ];
+        assert_eq!(h.select(&specs).unwrap(), vec![1, 2, 0]);
+        assert_eq!(h.select(&["U".to_string()]).unwrap(), vec![1, 2, 3]);
+        let err = h.select(&["MISES".to_string()]).unwrap_err().to_string();
+        assert!(
+            err.starts_with("run/history.csv:1: no column `MISES`"),
+            "{err}"
+        );
+        assert!(
+            err.contains("CFN:WHEEL-RAIL, U2:N12, U2:N13, U1:N12"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn columns_of_one_quantity_share_a_panel() {
+        let h = history();
+        let panels = quantity_panels(&h, &[1, 0, 3]);
+        let labels: Vec<&str> = panels.iter().map(|p| p.y_label.as_str()).collect();
+        // Largest |U| is 1 m, largest force 1 N.
+        assert_eq!(labels, ["Displacement (m)", "Force (N)"]);
+        assert_eq!(panels[0].series.len(), 2);
+    }
+
+    #[test]
+    fn read_reports_file_and_line_of_a_bad_value() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("history.csv");
+        std::fs::write(&path, "time,U2:N1\n0e0,1e-3\n1e-3,oops\n").unwrap();
+        let err = History::read(&path).unwrap_err().to_string();
+        assert!(
+            err.ends_with(":3: expected a number in every field"),
+            "{err}"
+        );
+        std::fs::write(&path, "time,U2:N1\n0e0,NaN\n1e-3,-inf\n").unwrap();
+        let h = History::read(&path).unwrap();
+        assert!(h.values[0][0].is_nan() && h.values[0][1] == f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn padded_range_handles_flat_and_empty_sets() {
+        assert_eq!(padded_range([1.0, 3.0].into_iter(), 0.5), (0.0, 4.0));
+        assert_eq!(padded_range([2.0, 2.0].into_iter(), 0.05), (1.8, 2.2));
+        assert_eq!(padded_range([0.0].into_iter(), 0.05), (-1.0, 1.0));
+        assert_eq!(padded_range(std::iter::empty(), 0.05), (0.0, 1.0));
+    }
+}

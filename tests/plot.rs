@@ -1,0 +1,303 @@
+//! PNG figures of railfe results (`railfe::post::plot`): files written through the real
+//! history writer, decoded back here by a small PNG reader (chunk CRCs, zlib, row filters).
+
+use railfe::output::history::CsvSeries;
+use railfe::post::plot::{self, Marker};
+use std::io::Read;
+use std::path::Path;
+
+/// A decoded RGB image.
+struct Png {
+    width: u32,
+    height: u32,
+    rgb: Vec<[u8; 3]>,
+}
+
+impl Png {
+    fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        self.rgb[(y * self.width + x) as usize]
+    }
+
+    /// Pixels in rows `y0..y1` darker than mid-grey (text and axes are black).
+    fn dark_pixels(&self, y0: u32, y1: u32) -> usize {
+        (y0..y1)
+            .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| self.pixel(x, y).iter().all(|&c| c < 100))
+            .count()
+    }
+}
+
+/// Read an 8-bit RGB or RGBA PNG, checking the signature, every chunk's CRC and the size of
+/// the decompressed image data.
+fn read_png(path: &Path) -> Png {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    let (mut at, mut idat, mut header) = (8, Vec::new(), None);
+    loop {
+        let len = u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+        let kind = &bytes[at + 4..at + 8];
+        let data = &bytes[at + 8..at + 8 + len];
+        let crc = u32::from_be_bytes(bytes[at + 8 + len..at + 12 + len].try_into().unwrap());
+        let mut check = flate2::Crc::new();
+        check.update(&bytes[at + 4..at + 8 + len]);
+        assert_eq!(
+            check.sum(),
+            crc,
+            "CRC of chunk {}",
+            String::from_utf8_lossy(kind)
+        );
+        match kind {
+            b"IHDR" => header = Some(data.to_vec()),
+            b"IDAT" => idat.extend_from_slice(data),
+            b"IEND" => break,
+            _ => {}
+        }
+        at += 12 + len;
+    }
+    let header = header.expect("IHDR chunk");
+    let width = u32::from_be_bytes(header[0..4].try_into().unwrap());
+    let height = u32::from_be_bytes(header[4..8].try_into().unwrap());
+    assert_eq!(header[8], 8, "bit depth");
+    let bpp = match header[9] {
+        2 => 3,
+        6 => 4,
+        other => panic!("colour type {other}"),
+    };
+    assert_eq!(header[12], 0, "not interlaced");
+    let mut raw = Vec::new();
+    flate2::read::ZlibDecoder::new(&idat[..])
+        .read_to_end(&mut raw)
+        .unwrap();
+    let stride = width as usize * bpp;
+    assert_eq!(raw.len(), height as usize * (1 + stride), "image data size");
+    let mut image = vec![0u8; height as usize * stride];
+    for row in 0..height as usize {
+        let filter = raw[row * (1 + stride)];
+        let line = &raw[row * (1 + stride) + 1..(row + 1) * (1 + stride)];
+        for i in 0..stride {
+            let a = if i >= bpp {
+                image[row * stride + i - bpp]
+            } else {
+                0
+            };
+            let b = if row > 0 {
+                image[(row - 1) * stride + i]
+            } else {
+                0
+            };
+            let c = if row > 0 && i >= bpp {
+                image[(row - 1) * stride + i - bpp]
+            } else {
+                0
+            };
+            let predictor = match filter {
+                0 => 0,
+                1 => a,
+                2 => b,
+                3 => ((a as u16 + b as u16) / 2) as u8,
+                4 => paeth(a, b, c),
+                f => panic!("filter {f}"),
+            };
+            image[row * stride + i] = line[i].wrapping_add(predictor);
+        }
+    }
+    let rgb = image.chunks(bpp).map(|p| [p[0], p[1], p[2]]).collect();
+    Png { width, height, rgb }
+}
+
+fn paeth(a: u8, b: u8, c: u8) -> u8 {
+    let p = a as i16 + b as i16 - c as i16;
+    let (pa, pb, pc) = (
+        (p - a as i16).abs(),
+        (p - b as i16).abs(),
+        (p - c as i16).abs(),
+    );
+    if pa <= pb && pa <= pc {
+        a
+    } else if pb <= pc {
+        b
+    } else {
+        c
+    }
+}
+
+/// Write a CSV with the solver's own writer.
+fn write_csv(path: &Path, columns: &[&str], rows: impl Iterator<Item = (f64, Vec<f64>)>) {
+    let names = columns.iter().map(|c| c.to_string()).collect();
+    let mut csv = CsvSeries::create(path, names).unwrap();
+    for (t, values) in rows {
+        csv.write_row(t, &values).unwrap();
+    }
+    csv.flush().unwrap();
+}
+
+const HISTORY_COLUMNS: &[&str] = &["CFN:WHEEL-RAIL", "MISES:max(JOINTBAR)", "U2:N12", "U2:N13"];
+
+/// A wheel passing a joint: a 125 kN static force with an impact, a bar stress of order
+/// 100 MPa and millimetre deflections.
+fn write_history(path: &Path, rows: usize) {
+    let dt = 0.715 / rows as f64;
+    write_csv(
+        path,
+        HISTORY_COLUMNS,
+        (0..rows).map(|i| {
+            let t = i as f64 * dt;
+            let impact = if (t - 0.36).abs() < 2e-3 { 150e3 } else { 0.0 };
+            let force = 125e3 + 10e3 * (200.0 * t).sin() + impact;
+            let stress = 80e6 + 40e6 * (-((t - 0.36) / 0.02).powi(2)).exp();
+            let u2 = -1.5e-3 * (-((t - 0.36) / 0.05).powi(2)).exp();
+            (t, vec![force, stress, u2, 0.8 * u2])
+        }),
+    );
+}
+
+fn write_energy(path: &Path, rows: usize) {
+    let columns = [
+        "ALLKE", "ALLIE", "ALLSE", "ALLPD", "ALLAE", "ALLVD", "ALLFD", "ALLWK", "ETOTAL",
+    ];
+    write_csv(
+        path,
+        &columns,
+        (0..rows).map(|i| {
+            let t = i as f64 * 1e-3;
+            let (ke, se, vd) = (5e3 * t, 2e3 * t, 1e2 * t);
+            let wk = ke + se + vd;
+            (
+                t,
+                vec![ke, se, se, 0.0, 0.0, vd, 0.0, wk, ke + se + vd - wk],
+            )
+        }),
+    );
+}
+
+#[test]
+fn plot_columns_of_one_quantity_is_one_panel_of_the_standard_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("history.csv");
+    write_history(&csv, 2000);
+    let png = dir.path().join("u2.png");
+    let written = plot::plot_columns(&csv, &["U2:".to_string()], &png, "Rail deflection").unwrap();
+    assert_eq!(written, png);
+    let image = read_png(&png);
+    assert_eq!((image.width, image.height), (plot::WIDTH, plot::HEIGHT));
+    // The title is black text in the top band: its glyphs must have been rasterised.
+    assert!(image.dark_pixels(0, 35) > 100, "title text drawn");
+}
+
+#[test]
+fn plot_columns_of_mixed_quantities_stacks_one_panel_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("history.csv");
+    write_history(&csv, 500);
+    let png = dir.path().join("all.png");
+    let columns = ["CFN:WHEEL-RAIL", "MISES:", "U2"].map(String::from);
+    plot::plot_columns(&csv, &columns, &png, "Joint").unwrap();
+    let image = read_png(&png);
+    // Three quantities (force, stress, displacement): three panels of 300 px plus the title.
+    assert_eq!((image.width, image.height), (1200, 1000));
+}
+
+#[test]
+fn unknown_column_names_the_available_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("history.csv");
+    write_history(&csv, 10);
+    let png = dir.path().join("none.png");
+    let err = plot::plot_columns(&csv, &["RF2:N7".to_string()], &png, "t").unwrap_err();
+    let message = err.to_string();
+    assert!(message.contains("RF2:N7"), "{message}");
+    for column in HISTORY_COLUMNS {
+        assert!(message.contains(column), "{message} should list {column}");
+    }
+    assert!(!png.exists(), "no figure for a failed selection");
+}
+
+#[test]
+fn run_figures_writes_forces_and_stress_and_energy() {
+    let dir = tempfile::tempdir().unwrap();
+    write_history(&dir.path().join("history.csv"), 3000);
+    write_energy(&dir.path().join("energy.csv"), 200);
+    let written = plot::run_figures(dir.path()).unwrap();
+    let expected = [
+        dir.path().join("forces_and_stress.png"),
+        dir.path().join("energy.png"),
+    ];
+    assert_eq!(written, expected);
+    for png in &expected {
+        let image = read_png(png);
+        assert_eq!((image.width, image.height), (plot::WIDTH, plot::HEIGHT));
+        assert!(
+            image.dark_pixels(0, 35) > 100,
+            "title text in {}",
+            png.display()
+        );
+    }
+}
+
+#[test]
+fn run_figures_without_forces_or_stress_plots_the_first_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    write_csv(
+        &dir.path().join("history.csv"),
+        &["U2:N5", "A2:N5", "ALLKE"],
+        (0..100).map(|i| (i as f64 * 1e-4, vec![-1e-4 * i as f64, 3.0, 1.0])),
+    );
+    write_energy(&dir.path().join("energy.csv"), 50);
+    let written = plot::run_figures(dir.path()).unwrap();
+    let names: Vec<_> = written.iter().map(|p| p.file_name().unwrap()).collect();
+    assert_eq!(names, ["history.png", "energy.png"]);
+    assert_eq!(read_png(&written[0]).height, plot::HEIGHT);
+}
+
+#[test]
+fn plot_series_with_markers_writes_the_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("envelope.png");
+    let series: Vec<(String, Vec<(f64, f64)>)> = [60.0, 120.0]
+        .iter()
+        .map(|&speed| {
+            let points = (0..241).map(|i| {
+                let x = i as f64 * 0.1;
+                (x, speed * 0.01 * (-((x - 12.0) / 2.0).powi(2)).exp())
+            });
+            (format!("{speed} km/h"), points.collect())
+        })
+        .collect();
+    let markers = [Marker {
+        label: "P1".to_string(),
+        x: 12.0,
+        y: 1.2,
+    }];
+    plot::plot_series_with_markers(
+        &png,
+        "Envelope",
+        "x (m)",
+        "max |U2| (mm)",
+        &series,
+        &markers,
+    )
+    .unwrap();
+    let image = read_png(&png);
+    assert_eq!((image.width, image.height), (plot::WIDTH, plot::HEIGHT));
+}
+
+/// Timing of the figures of a 100 000-row run (`cargo test --test plot -- --ignored
+/// --nocapture`); not a pass/fail check.
+#[test]
+#[ignore]
+fn run_figures_of_100k_rows_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    write_history(&dir.path().join("history.csv"), 100_000);
+    write_energy(&dir.path().join("energy.csv"), 100_000);
+    let start = std::time::Instant::now();
+    let history = plot::History::read(&dir.path().join("history.csv")).unwrap();
+    let read = start.elapsed();
+    assert_eq!(history.time.len(), 100_000);
+    let start = std::time::Instant::now();
+    plot::run_figures(dir.path()).unwrap();
+    println!(
+        "read 100k x 4 history: {:?}; run_figures (both CSVs of 100k rows, two PNGs): {:?}",
+        read,
+        start.elapsed()
+    );
+}
