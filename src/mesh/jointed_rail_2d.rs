@@ -1,1 +1,1100 @@
-//! (being written)
+//! The 2D jointed-rail track of Girma's thesis (seed 003, section 3.3, Table 3.1 and the
+//! ABAQUS deck of its appendix) as a generated deck: two rails joined by a joint bar, on
+//! rail pads, sleepers and a Drucker-Prager ballast layer, with one to three rigid wheels
+//! under a bogie mass rolling over the joint.
+//!
+//! The generator writes plain ABAQUS keywords plus the documented railfe extensions
+//! (`reduce=MAX`, `pressure-overclosure=HERTZ`, `*Rail Irregularity`); the deck is then read
+//! by the ordinary reader, so what the user sees in the `.inp` is what runs.
+//!
+//! Geometry (x along the track, y up, metres; the ballast top is y = 0):
+//! - Ballast: CPS4R from y = -ballast_depth to 0, under the whole track (and under the
+//!   overhang of the end sleepers). Base fixed (dofs 1, 2); its top nodes held in x (the
+//!   appendix's BC-5 on "top ballast", dofs 1 and 6).
+//! - Sleepers: each a short B21 RECT beam along x of `sleeper_width` (the longitudinal
+//!   base width), section (1.3, 0.18): 1.3 m out of plane (half a sleeper per rail) and
+//!   0.18 m deep in the plane, as the appendix's `*Beam Section ... section=RECT 1.3, 0.18`
+//!   with n1 = (0, 0, -1). The axis lies at y = 0.09, the bottom fibre on the ballast top.
+//!   Dofs 1 and 6 held (the appendix's BC-4 on the sleeper set). The sleeper meets the
+//!   ballast through a `no separation` penalty contact (bottom fibre on the CPS4R top
+//!   edges), as the appendix's "IntProp-between sleeper and ballast"; its friction (mu = 30
+//!   there) is moot with the sleeper's x held, so it is left out.
+//! - Rail pads: a SPRINGA and a DASHPOTA in parallel from each rail seat node to the
+//!   sleeper's centre node. A sleeper under the gap (supported joint) gets two half pads, one
+//!   to each rail end.
+//! - Rails: B21 I section, nodes on the section origin at y = 0.18 + pad_thickness + l
+//!   (l = the section's origin height above the foot), so the foot sits pad_thickness above
+//!   the sleeper top. RAIL-LEFT from x = 0 to joint_x - gap/2, RAIL-RIGHT from
+//!   joint_x + gap/2 to track_length; the outer ends are held in x (pads carry no axial load).
+//! - Joint bar: one B21 RECT bar (the appendix's single "rail joint bar" part) with its axis
+//!   on the rails' axis: in a planar model the fishing zone between head and foot is centred
+//!   on the rail's neutral axis (web centre 0.0745 m above the foot, centroid 0.0741 m), so
+//!   bar and rail bend about the same line. It is joined to the rail at each bolt by a rigid
+//!   `*MPC BEAM` between coincident nodes (the appendix joins its bar with four kinematic
+//!   `*Coupling`s: a four-bolt bar). Bolts are evenly pitched: bolt i at
+//!   joint_x - L/2 + (i + 1/2) L / n.
+//! - Wheels: rigid 36-gon R2D2 rims (exact circles for the contact) with MASS and ROTARYI
+//!   (a solid disc, m R^2 / 2: assumption) at the centre, standing on the rail top. The
+//!   bogie: one node with MASS and ROTARYI bogie_height above the wheel centres, on one
+//!   suspension SPRINGA + DASHPOTA per wheel (several wheels: the seats above each wheel move
+//!   with the bogie as a rigid body).
+//!
+//! Loading and steps:
+//! - Step `settle`: each wheel carries `wheel_load` as a `*Cload` on its centre (the
+//!   appendix's `*Cload ..., 2, -125000.`; there is no gravity in the appendix), ramped by a
+//!   smooth step over `settle_ramp` and then held, while wheels and bogie are held in x and
+//!   the wheels in rotation. The pad dashpots damp the rest, so the wheel meets the joint in
+//!   equilibrium. The bogie mass is inertia only: its 0.87 Hz bounce on the suspension is far
+//!   slower than a run, so it behaves as a nearly fixed reference above the spring.
+//! - Step `run`: velocity boundaries V on dof 1 of wheels and bogie and -V/R on the wheels'
+//!   dof 6 (rolling in +x), ramped in by a smooth step over `accelerate_time` (a jump from rest
+//!   is an impulse that rings the track).
+
+use crate::error::DeckError;
+use crate::model::Origin;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use std::fmt::Write;
+
+/// Where the joint sits relative to the sleepers.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum JointSupport {
+    /// The joint midway between two sleepers (thesis' "suspended sleeper").
+    Suspended,
+    /// A sleeper under the joint (thesis' "supported sleeper").
+    Supported,
+}
+
+/// The wheel-rail normal law.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactLaw {
+    /// Hertz, F = C_H delta^1.5 with Zhai's C_H for the wheel radius (railfe extension).
+    Hertz,
+    /// Penalty HARD contact, as the appendix's `pressure-overclosure=HARD`.
+    Hard,
+}
+
+/// Every parameter of the model, SI units. `Default` is the thesis model; `PARAMETER_DOCS`
+/// gives each one's unit and source.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct JointedRail2dParams {
+    pub track_length: f64,
+    pub joint_x: f64,
+    pub joint_gap: f64,
+    pub joint_support: JointSupport,
+    pub rail_section: [f64; 7],
+    pub rail_density: f64,
+    pub rail_young: f64,
+    pub rail_poisson: f64,
+    pub rail_element: f64,
+    pub joint_bar_length: f64,
+    pub joint_bar_bolts: usize,
+    pub joint_bar_section: [f64; 2],
+    pub pad_stiffness: f64,
+    pub pad_damping: f64,
+    pub pad_thickness: f64,
+    pub sleeper_spacing: f64,
+    pub sleeper_width: f64,
+    pub sleeper_section: [f64; 2],
+    pub sleeper_elements: usize,
+    pub sleeper_density: f64,
+    pub sleeper_young: f64,
+    pub sleeper_poisson: f64,
+    pub ballast_depth: f64,
+    pub ballast_thickness: f64,
+    pub ballast_element: f64,
+    pub ballast_density: f64,
+    pub ballast_young: f64,
+    pub ballast_poisson: f64,
+    pub ballast_friction_angle: f64,
+    pub ballast_flow_stress_ratio: f64,
+    pub ballast_dilation_angle: f64,
+    pub ballast_yield_stress: f64,
+    pub wheels: usize,
+    pub wheel_spacing: f64,
+    pub wheel_radius: f64,
+    pub wheel_mass: f64,
+    pub wheel_load: f64,
+    pub bogie_mass: f64,
+    pub bogie_rotary_inertia: f64,
+    pub bogie_height: f64,
+    pub suspension_stiffness: f64,
+    pub suspension_damping: f64,
+    pub contact: ContactLaw,
+    pub friction: f64,
+    pub speed: f64,
+    pub start_x: f64,
+    pub run_time: f64,
+    pub settle_time: f64,
+    pub settle_ramp: f64,
+    pub accelerate_time: f64,
+    pub dip_depth: f64,
+    pub dip_wavelength: f64,
+    pub field_interval: f64,
+    pub history_interval: f64,
+    pub bulk_viscosity: [f64; 2],
+}
+
+impl Default for JointedRail2dParams {
+    fn default() -> Self {
+        JointedRail2dParams {
+            track_length: 24.0,
+            joint_x: 12.0,
+            joint_gap: 0.01,
+            joint_support: JointSupport::Suspended,
+            rail_section: [0.07401, 0.17, 0.146, 0.07, 0.028, 0.049, 0.0165],
+            rail_density: 7800.0,
+            rail_young: 210e9,
+            rail_poisson: 0.3,
+            rail_element: 0.05,
+            joint_bar_length: 0.6,
+            joint_bar_bolts: 4,
+            joint_bar_section: [0.034, 0.087],
+            pad_stiffness: 100e6,
+            pad_damping: 15e3,
+            pad_thickness: 0.01,
+            sleeper_spacing: 0.5,
+            sleeper_width: 0.26,
+            sleeper_section: [1.3, 0.18],
+            sleeper_elements: 4,
+            sleeper_density: 2500.0,
+            sleeper_young: 35e9,
+            sleeper_poisson: 0.22,
+            ballast_depth: 0.3,
+            ballast_thickness: 1.0,
+            ballast_element: 0.05,
+            ballast_density: 1600.0,
+            ballast_young: 210e6,
+            ballast_poisson: 0.3,
+            ballast_friction_angle: 45.0,
+            ballast_flow_stress_ratio: 0.8,
+            ballast_dilation_angle: 15.0,
+            ballast_yield_stress: 400e3,
+            wheels: 1,
+            wheel_spacing: 2.5,
+            wheel_radius: 0.46,
+            wheel_mass: 500.0,
+            wheel_load: 125e3,
+            bogie_mass: 62000.0,
+            bogie_rotary_inertia: 619083.0,
+            bogie_height: 1.0,
+            suspension_stiffness: 1.834e6,
+            suspension_damping: 7.5e3,
+            contact: ContactLaw::Hertz,
+            friction: 0.3,
+            speed: 33.33,
+            start_x: 6.0,
+            run_time: 0.36,
+            settle_time: 0.1,
+            settle_ramp: 0.05,
+            accelerate_time: 0.02,
+            dip_depth: 0.0,
+            dip_wavelength: 2.0,
+            field_interval: 0.005,
+            history_interval: 5e-5,
+            bulk_viscosity: [0.06, 1.2],
+        }
+    }
+}
+
+/// (key, unit, meaning and source) of every parameter, in file order.
+pub const PARAMETER_DOCS: &[(&str, &str, &str)] = &[
+    ("track_length", "m", "length of the track, both rails: 2 x 12 m (003 Table 3.1, section 3.3)"),
+    ("joint_x", "m", "position of the joint (the gap's centre): mid-length (003 section 3.3)"),
+    ("joint_gap", "m", "gap between the rail ends: 10 mm, assumption in the thesis' 5-20 mm range"),
+    ("joint_support", "-", "\"suspended\" (joint midway between two sleepers) or \"supported\" (a sleeper under the joint); 003 section 4, position of the sleeper"),
+    ("rail_section", "m", "ABAQUS I section l, h, b1, b2, t1, t2, t3 (003 appendix)"),
+    ("rail_density", "kg/m^3", "rail and joint bar steel (003 Table 3.1)"),
+    ("rail_young", "Pa", "steel Young's modulus (003 Table 3.1)"),
+    ("rail_poisson", "-", "steel Poisson's ratio (003 Table 3.1)"),
+    ("rail_element", "m", "largest B21 element length of rails and joint bar: assumption (a tenth of the sleeper spacing)"),
+    ("joint_bar_length", "m", "joint bar length, centred on the joint: assumption (the thesis does not state it)"),
+    ("joint_bar_bolts", "-", "bolts, evenly pitched, half on each rail: 4 (the appendix joins its bar by four *Coupling)"),
+    ("joint_bar_section", "m", "joint bar RECT a (out of plane), b (in-plane depth) (003 appendix)"),
+    ("pad_stiffness", "N/m", "rail pad SPRINGA per rail seat (003 Table 3.1)"),
+    ("pad_damping", "N s/m", "rail pad DASHPOTA per rail seat (003 Table 3.1)"),
+    ("pad_thickness", "m", "gap between rail foot and sleeper top: geometry only, assumption"),
+    ("sleeper_spacing", "m", "sleeper pitch (003 Table 3.1)"),
+    ("sleeper_width", "m", "sleeper base width along the track: assumption (a typical concrete sleeper)"),
+    ("sleeper_section", "m", "sleeper RECT a (out of plane: half a sleeper per rail), b (depth) (003 appendix)"),
+    ("sleeper_elements", "-", "B21 elements per sleeper (even: the pad meets the centre node)"),
+    ("sleeper_density", "kg/m^3", "sleeper concrete (003 Table 3.1)"),
+    ("sleeper_young", "Pa", "sleeper concrete (003 Table 3.1)"),
+    ("sleeper_poisson", "-", "sleeper concrete (003 Table 3.1)"),
+    ("ballast_depth", "m", "ballast layer depth (003 Table 3.1)"),
+    ("ballast_thickness", "m", "CPS4R plane stress thickness: 1 (the appendix's *Solid Section has an empty data line, ABAQUS's default 1)"),
+    ("ballast_element", "m", "largest CPS4R element size: assumption"),
+    ("ballast_density", "kg/m^3", "(003 Table 3.1)"),
+    ("ballast_young", "Pa", "(003 Table 3.1)"),
+    ("ballast_poisson", "-", "(003 Table 3.1)"),
+    ("ballast_friction_angle", "deg", "*Drucker Prager beta (003 Table 3.1 and appendix)"),
+    ("ballast_flow_stress_ratio", "-", "*Drucker Prager K (003 Table 3.1 and appendix)"),
+    ("ballast_dilation_angle", "deg", "*Drucker Prager psi (003 Table 3.1 and appendix)"),
+    ("ballast_yield_stress", "Pa", "*Drucker Prager Hardening compression yield stress, perfectly plastic (003 appendix)"),
+    ("wheels", "-", "number of wheels, 1 to 3 (003 section 4: single and multiple wheels)"),
+    ("wheel_spacing", "m", "distance between neighbouring wheels: assumption (a bogie wheelbase)"),
+    ("wheel_radius", "m", "(003 section 3.3)"),
+    ("wheel_mass", "kg", "per wheel (003 appendix *Mass); rotary inertia m R^2 / 2 (assumption)"),
+    ("wheel_load", "N", "static load per wheel, a *Cload on the wheel centre (003 appendix; Table 3.1 lists 112.5 kN)"),
+    ("bogie_mass", "kg", "car body 58400 + bogie 3600 (003 Table 3.1, appendix *Mass)"),
+    ("bogie_rotary_inertia", "kg m^2", "617282 + 1801 (003 Table 3.1, appendix *Rotary Inertia)"),
+    ("bogie_height", "m", "bogie node above the wheel centres: geometry only, assumption"),
+    ("suspension_stiffness", "N/m", "primary 6500 and secondary 2555 kN/m in series (003 Eq. 3.4)"),
+    ("suspension_damping", "N s/m", "10 and 30 kNs/m in series (003 Eq. 3.5)"),
+    ("contact", "-", "wheel-rail normal law: \"hertz\" (Zhai's C_H for the wheel radius) or \"hard\" (penalty, as the appendix)"),
+    ("friction", "-", "wheel-rail Coulomb coefficient (003 appendix); 0 for frictionless rolling"),
+    ("speed", "m/s", "train speed, 120 km/h (003 appendix velocity BC 33.33; rolling V/R)"),
+    ("start_x", "m", "leading wheel's position at the start; the others follow at wheel_spacing: assumption"),
+    ("run_time", "s", "duration of the running step (the thesis runs 0.715 s over the whole track): assumption, the leading wheel ends 5.7 m past the joint"),
+    ("settle_time", "s", "duration of the settling step (wheels standing): assumption"),
+    ("settle_ramp", "s", "smooth-step ramp of the wheel load within the settling step: assumption"),
+    ("accelerate_time", "s", "smooth-step ramp of the velocities at the start of the run: assumption"),
+    ("dip_depth", "m", "Mandal's cosine dip depth at the joint (000 Eq. 7); 0: no dip"),
+    ("dip_wavelength", "m", "Mandal's dip wavelength; the dip spans half of it, deepest at the joint (000 Eq. 7)"),
+    ("field_interval", "s", "time between ParaView field frames"),
+    ("history_interval", "s", "time between history rows"),
+    ("bulk_viscosity", "-", "linear and quadratic bulk viscosity (003 appendix)"),
+];
+
+impl JointedRail2dParams {
+    /// Parameters from TOML text; missing keys take their defaults. An unknown key or a bad
+    /// value is an error with the file and line.
+    pub fn from_toml(text: &str, file: &str) -> Result<JointedRail2dParams, DeckError> {
+        let params: JointedRail2dParams = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count())
+                .unwrap_or(0);
+            DeckError::new(origin(file, line), None, e.message().to_string())
+        })?;
+        params.validate().map_err(|m| {
+            let key = m.split([' ', ':']).next().unwrap_or("");
+            let line = text
+                .lines()
+                .position(|l| {
+                    l.trim_start()
+                        .strip_prefix(key)
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                })
+                .map_or(0, |i| i + 1);
+            DeckError::new(origin(file, line), None, m)
+        })?;
+        Ok(params)
+    }
+
+    /// Reject what would make a wrong or meaningless model. The message starts with the
+    /// offending key.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("track_length", self.track_length),
+            ("joint_gap", self.joint_gap),
+            ("rail_density", self.rail_density),
+            ("rail_young", self.rail_young),
+            ("rail_element", self.rail_element),
+            ("joint_bar_length", self.joint_bar_length),
+            ("pad_stiffness", self.pad_stiffness),
+            ("pad_thickness", self.pad_thickness),
+            ("sleeper_spacing", self.sleeper_spacing),
+            ("sleeper_width", self.sleeper_width),
+            ("sleeper_density", self.sleeper_density),
+            ("sleeper_young", self.sleeper_young),
+            ("ballast_depth", self.ballast_depth),
+            ("ballast_thickness", self.ballast_thickness),
+            ("ballast_element", self.ballast_element),
+            ("ballast_density", self.ballast_density),
+            ("ballast_young", self.ballast_young),
+            ("ballast_yield_stress", self.ballast_yield_stress),
+            ("wheel_radius", self.wheel_radius),
+            ("wheel_mass", self.wheel_mass),
+            ("wheel_load", self.wheel_load),
+            ("bogie_mass", self.bogie_mass),
+            ("bogie_rotary_inertia", self.bogie_rotary_inertia),
+            ("bogie_height", self.bogie_height),
+            ("suspension_stiffness", self.suspension_stiffness),
+            ("speed", self.speed),
+            ("run_time", self.run_time),
+            ("settle_time", self.settle_time),
+            ("settle_ramp", self.settle_ramp),
+            ("accelerate_time", self.accelerate_time),
+            ("dip_wavelength", self.dip_wavelength),
+            ("field_interval", self.field_interval),
+            ("history_interval", self.history_interval),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{key} = {v} must be a positive number"));
+            }
+        }
+        let non_negative = [
+            ("pad_damping", self.pad_damping),
+            ("suspension_damping", self.suspension_damping),
+            ("friction", self.friction),
+            ("dip_depth", self.dip_depth),
+            ("ballast_dilation_angle", self.ballast_dilation_angle),
+        ];
+        for (key, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{key} = {v} must be zero or positive"));
+            }
+        }
+        for (key, section) in [
+            ("rail_section", &self.rail_section[..]),
+            ("joint_bar_section", &self.joint_bar_section[..]),
+            ("sleeper_section", &self.sleeper_section[..]),
+            ("bulk_viscosity", &self.bulk_viscosity[..]),
+        ] {
+            if section.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(format!(
+                    "{key} = {section:?} must hold non-negative numbers"
+                ));
+            }
+        }
+        for (key, v) in [
+            ("rail_poisson", self.rail_poisson),
+            ("sleeper_poisson", self.sleeper_poisson),
+            ("ballast_poisson", self.ballast_poisson),
+        ] {
+            if !(0.0..0.5).contains(&v) {
+                return Err(format!("{key} = {v} must be in [0, 0.5)"));
+            }
+        }
+        let [l, h, ..] = self.rail_section;
+        if !(l > 0.0 && l < h) {
+            return Err(format!(
+                "rail_section: the origin height l = {l} must lie inside the height h = {h}"
+            ));
+        }
+        if !(0.778..=1.0).contains(&self.ballast_flow_stress_ratio) {
+            return Err(format!(
+                "ballast_flow_stress_ratio = {} must be in [0.778, 1] (ABAQUS's linear Drucker-Prager)",
+                self.ballast_flow_stress_ratio
+            ));
+        }
+        if !(self.ballast_friction_angle > 0.0 && self.ballast_friction_angle < 90.0) {
+            return Err(format!(
+                "ballast_friction_angle = {} must be in (0, 90) degrees",
+                self.ballast_friction_angle
+            ));
+        }
+        if !(1..=3).contains(&self.wheels) {
+            return Err(format!("wheels = {} must be 1, 2 or 3", self.wheels));
+        }
+        if self.wheels > 1 && !(self.wheel_spacing > 2.0 * self.wheel_radius) {
+            return Err(format!(
+                "wheel_spacing = {} must exceed the wheel diameter {}",
+                self.wheel_spacing,
+                2.0 * self.wheel_radius
+            ));
+        }
+        if self.joint_bar_bolts < 2 || self.joint_bar_bolts % 2 != 0 {
+            return Err(format!(
+                "joint_bar_bolts = {} must be even and at least 2 (half on each rail)",
+                self.joint_bar_bolts
+            ));
+        }
+        if self.sleeper_elements < 2 || self.sleeper_elements % 2 != 0 {
+            return Err(format!(
+                "sleeper_elements = {} must be even and at least 2 (the pad meets the centre node)",
+                self.sleeper_elements
+            ));
+        }
+        // The innermost bolts must be on the rails, the bar inside the track.
+        let pitch = self.joint_bar_length / self.joint_bar_bolts as f64;
+        if pitch / 2.0 <= self.joint_gap / 2.0 {
+            return Err(format!(
+                "joint_bar_length = {}: the innermost bolts ({} m from the joint) fall in the gap of {} m",
+                self.joint_bar_length,
+                pitch / 2.0,
+                self.joint_gap
+            ));
+        }
+        let margin = self.sleeper_spacing;
+        if !(self.joint_x - self.joint_bar_length / 2.0 >= margin
+            && self.joint_x + self.joint_bar_length / 2.0 <= self.track_length - margin)
+        {
+            return Err(format!(
+                "joint_x = {}: the joint bar must lie on the rails at least one sleeper spacing from their ends (track 0 to {})",
+                self.joint_x, self.track_length
+            ));
+        }
+        if self.sleeper_width >= self.sleeper_spacing {
+            return Err(format!(
+                "sleeper_width = {} must be below the spacing {}",
+                self.sleeper_width, self.sleeper_spacing
+            ));
+        }
+        if self.settle_ramp > self.settle_time {
+            return Err(format!(
+                "settle_ramp = {} must not exceed settle_time = {}",
+                self.settle_ramp, self.settle_time
+            ));
+        }
+        if self.accelerate_time > self.run_time {
+            return Err(format!(
+                "accelerate_time = {} must not exceed run_time = {}",
+                self.accelerate_time, self.run_time
+            ));
+        }
+        let last_start = self.start_x - (self.wheels - 1) as f64 * self.wheel_spacing;
+        if last_start < margin {
+            return Err(format!(
+                "start_x = {}: the last wheel would start at x = {last_start}, less than one sleeper spacing from the track start",
+                self.start_x
+            ));
+        }
+        let end = self.lead_end_x();
+        if end > self.track_length - margin {
+            return Err(format!(
+                "run_time = {}: the leading wheel would end at x = {end:.3}, beyond one sleeper spacing before the track end {}",
+                self.run_time, self.track_length
+            ));
+        }
+        Ok(())
+    }
+
+    /// Leading wheel's position at the end of the run (the smooth-step start lags a
+    /// constant-speed wheel by V accelerate_time / 2).
+    pub fn lead_end_x(&self) -> f64 {
+        self.start_x + self.speed * (self.run_time - 0.5 * self.accelerate_time)
+    }
+
+    /// Rail ends at the joint: (left rail end, right rail start).
+    pub fn rail_ends(&self) -> (f64, f64) {
+        (
+            self.joint_x - 0.5 * self.joint_gap,
+            self.joint_x + 0.5 * self.joint_gap,
+        )
+    }
+
+    /// Sleeper centres: a sleeper at the joint (supported) or the joint midway between two
+    /// (suspended), at the pitch, over the whole track.
+    pub fn sleeper_positions(&self) -> Vec<f64> {
+        let s = self.sleeper_spacing;
+        let reference = match self.joint_support {
+            JointSupport::Supported => self.joint_x,
+            JointSupport::Suspended => self.joint_x + 0.5 * s,
+        };
+        let tol = 1e-9 * self.track_length;
+        let first = ((0.0 - reference - tol) / s).ceil() as i64;
+        let last = ((self.track_length - reference + tol) / s).floor() as i64;
+        (first..=last).map(|k| reference + k as f64 * s).collect()
+    }
+
+    /// Bolt positions along the joint bar.
+    pub fn bolt_positions(&self) -> Vec<f64> {
+        let n = self.joint_bar_bolts;
+        let pitch = self.joint_bar_length / n as f64;
+        (0..n)
+            .map(|i| self.joint_x - 0.5 * self.joint_bar_length + (i as f64 + 0.5) * pitch)
+            .collect()
+    }
+
+    /// Height of the rail nodes (the section origin) above the ballast top.
+    pub fn rail_y(&self) -> f64 {
+        self.sleeper_section[1] + self.pad_thickness + self.rail_section[0]
+    }
+
+    /// Height of the rail top (the running surface).
+    pub fn rail_top_y(&self) -> f64 {
+        self.rail_y() + self.rail_section[1] - self.rail_section[0]
+    }
+}
+
+fn origin(file: &str, line: usize) -> Origin {
+    Origin {
+        file: file.to_string(),
+        line,
+    }
+}
+
+/// The defaults as commented TOML (for `--print-defaults` and inputs/jointed_rail_2d.toml).
+pub fn defaults_toml() -> String {
+    let table = parameter_table(&JointedRail2dParams::default());
+    let mut s = String::from(
+        "# railfe mesh jointed-rail-2d: the 2D jointed-rail track of Girma's thesis\n\
+         # (seed 003). Every key is optional; a missing key takes the value shown here.\n\
+         # SI units. Sources: 003 = the thesis (Table 3.1, section 3.3, appendix deck);\n\
+         # 000 = Mandal (the dip, Eq. 7). 'assumption' marks values the sources do not give.\n\n",
+    );
+    for (key, unit, doc) in PARAMETER_DOCS {
+        let value = &table[*key];
+        let _ = writeln!(s, "# {doc} [{unit}]\n{key} = {value}\n");
+    }
+    s
+}
+
+/// The parameters as a TOML table (key -> value).
+fn parameter_table(p: &JointedRail2dParams) -> toml::Table {
+    match toml::Value::try_from(p) {
+        Ok(toml::Value::Table(t)) => t,
+        _ => toml::Table::new(),
+    }
+}
+
+/// Node and element labels with running counters.
+#[derive(Default)]
+struct Labels {
+    node: u64,
+    element: u64,
+}
+
+impl Labels {
+    fn node(&mut self) -> u64 {
+        self.node += 1;
+        self.node
+    }
+    fn element(&mut self) -> u64 {
+        self.element += 1;
+        self.element
+    }
+}
+
+/// Sorted, deduplicated points subdivided so that no interval exceeds `h`.
+fn subdivide(mut points: Vec<f64>, h: f64) -> Vec<f64> {
+    points.sort_by(f64::total_cmp);
+    let tol = 1e-9 * (1.0 + points.last().map_or(0.0, |x| x.abs()));
+    points.dedup_by(|a, b| (*a - *b).abs() < tol);
+    let mut out = Vec::new();
+    for w in points.windows(2) {
+        let n = ((w[1] - w[0]) / h - 1e-9).ceil().max(1.0) as usize;
+        for i in 0..n {
+            out.push(w[0] + (w[1] - w[0]) * i as f64 / n as f64);
+        }
+    }
+    out.extend(points.last());
+    out
+}
+
+/// A line of B21 elements through the nodes; returns (node labels, element labels).
+fn beam_line(
+    d: &mut String,
+    ids: &mut Labels,
+    xs: &[f64],
+    y: f64,
+    elset: &str,
+) -> (Vec<u64>, Vec<u64>) {
+    let nodes: Vec<u64> = xs.iter().map(|_| ids.node()).collect();
+    d.push_str("*Node\n");
+    for (n, x) in nodes.iter().zip(xs) {
+        let _ = writeln!(d, "{n}, {x}, {y}");
+    }
+    let _ = writeln!(d, "*Element, type=B21, elset={elset}");
+    let mut elements = Vec::new();
+    for w in nodes.windows(2) {
+        let e = ids.element();
+        let _ = writeln!(d, "{e}, {}, {}", w[0], w[1]);
+        elements.push(e);
+    }
+    (nodes, elements)
+}
+
+/// `*Nset` or `*Elset` data, 16 labels a line.
+fn set(d: &mut String, keyword: &str, name: &str, labels: &[u64]) {
+    let kind = if keyword == "*Nset" { "nset" } else { "elset" };
+    let _ = writeln!(d, "{keyword}, {kind}={name}");
+    for chunk in labels.chunks(16) {
+        let row: Vec<String> = chunk.iter().map(u64::to_string).collect();
+        let _ = writeln!(d, "{}", row.join(", "));
+    }
+}
+
+/// Index of the node of `xs` nearest to x.
+fn nearest(xs: &[f64], x: f64) -> usize {
+    let mut best = 0;
+    for (i, xi) in xs.iter().enumerate() {
+        if (xi - x).abs() < (xs[best] - x).abs() {
+            best = i;
+        }
+    }
+    best
+}
+
+/// The whole deck text. The parameters should have passed `validate`.
+pub fn write_deck(p: &JointedRail2dParams) -> String {
+    let mut d = String::new();
+    let mut ids = Labels::default();
+    heading(&mut d, p);
+
+    // ----- rails and joint bar -----
+    let (left_end, right_start) = p.rail_ends();
+    let seats = p.sleeper_positions();
+    let bolts = p.bolt_positions();
+    let rail_points = |a: f64, b: f64| {
+        let mut pts = vec![a, b];
+        pts.extend(seats.iter().chain(&bolts).filter(|&&x| x > a && x < b));
+        subdivide(pts, p.rail_element)
+    };
+    let left_x = rail_points(0.0, left_end);
+    let right_x = rail_points(right_start, p.track_length);
+    let y_rail = p.rail_y();
+    d.push_str("**\n** Rails (B21, I section)\n");
+    let (left_nodes, left_elements) = beam_line(&mut d, &mut ids, &left_x, y_rail, "RAIL-LEFT");
+    let (right_nodes, right_elements) = beam_line(&mut d, &mut ids, &right_x, y_rail, "RAIL-RIGHT");
+    set(&mut d, "*Nset", "RAIL-LEFT", &left_nodes);
+    set(&mut d, "*Nset", "RAIL-RIGHT", &right_nodes);
+    let rail_elements: Vec<u64> = left_elements
+        .iter()
+        .chain(&right_elements)
+        .copied()
+        .collect();
+    set(&mut d, "*Elset", "RAILS", &rail_elements);
+    let [l, h, b1, b2, t1, t2, t3] = p.rail_section;
+    let _ = writeln!(
+        d,
+        "*Beam Section, elset=RAILS, material=STEEL, section=I\n{l}, {h}, {b1}, {b2}, {t1}, {t2}, {t3}\n0., 0., -1."
+    );
+    let rail_node_at = |x: f64| -> u64 {
+        if x <= left_end {
+            left_nodes[nearest(&left_x, x)]
+        } else {
+            right_nodes[nearest(&right_x, x)]
+        }
+    };
+
+    d.push_str("**\n** Joint bar (B21, RECT), on the rails' axis, joined at the bolts\n");
+    let half = 0.5 * p.joint_bar_length;
+    let mut bar_pts = vec![p.joint_x - half, p.joint_x + half, left_end, right_start];
+    bar_pts.extend(&bolts);
+    let bar_x = subdivide(bar_pts, p.rail_element);
+    let (bar_nodes, _) = beam_line(&mut d, &mut ids, &bar_x, y_rail, "JOINTBAR");
+    set(&mut d, "*Nset", "JOINTBAR", &bar_nodes);
+    let [ba, bb] = p.joint_bar_section;
+    let _ = writeln!(
+        d,
+        "*Beam Section, elset=JOINTBAR, material=STEEL, section=RECT\n{ba}, {bb}\n0., 0., -1."
+    );
+    d.push_str("** Bolts: rigid links, rail node (slave) to the coincident bar node\n*MPC\n");
+    let mut bolt_rail_nodes = Vec::new();
+    for &x in &bolts {
+        let rail = rail_node_at(x);
+        let _ = writeln!(d, "BEAM, {rail}, {}", bar_nodes[nearest(&bar_x, x)]);
+        bolt_rail_nodes.push(rail);
+    }
+    set(&mut d, "*Nset", "BOLTS", &bolt_rail_nodes);
+
+    // ----- sleepers and pads -----
+    d.push_str("**\n** Sleepers (B21, RECT), bottom fibre on the ballast top\n");
+    let y_sleeper = 0.5 * p.sleeper_section[1];
+    let mut sleeper_centres = Vec::new();
+    let mut sleeper_nodes = Vec::new();
+    let mut sleeper_elements = Vec::new();
+    let mut pads_full = Vec::new(); // (rail node, sleeper node)
+    let mut pads_half = Vec::new();
+    let mut seat_nodes = Vec::new();
+    let n_se = p.sleeper_elements;
+    for &xs in &seats {
+        let xs_nodes: Vec<f64> = (0..=n_se)
+            .map(|j| xs - 0.5 * p.sleeper_width + p.sleeper_width * j as f64 / n_se as f64)
+            .collect();
+        let (nodes, elements) = beam_line(&mut d, &mut ids, &xs_nodes, y_sleeper, "SLEEPERS");
+        let centre = nodes[n_se / 2];
+        sleeper_centres.push(centre);
+        sleeper_nodes.extend(&nodes);
+        sleeper_elements.extend(elements);
+        if xs > left_end && xs < right_start {
+            pads_half.push((*left_nodes.last().unwrap(), centre));
+            pads_half.push((right_nodes[0], centre));
+            seat_nodes.push(*left_nodes.last().unwrap());
+            seat_nodes.push(right_nodes[0]);
+        } else {
+            let rail = rail_node_at(xs);
+            pads_full.push((rail, centre));
+            seat_nodes.push(rail);
+        }
+    }
+    let [sa, sb] = p.sleeper_section;
+    let _ = writeln!(
+        d,
+        "*Beam Section, elset=SLEEPERS, material=CONCRETE, section=RECT\n{sa}, {sb}\n0., 0., -1."
+    );
+    set(&mut d, "*Nset", "SLEEPERS", &sleeper_nodes);
+    set(&mut d, "*Nset", "SLEEPER-CENTRES", &sleeper_centres);
+    set(&mut d, "*Nset", "TRACK-TOP", &seat_nodes);
+
+    d.push_str("**\n** Rail pads: SPRINGA + DASHPOTA from each rail seat to the sleeper centre\n");
+    let mut pad_groups = vec![("", p.pad_stiffness, p.pad_damping, &pads_full)];
+    if !pads_half.is_empty() {
+        // The sleeper under the gap carries one half pad under each rail end.
+        pad_groups.push((
+            "-HALF",
+            0.5 * p.pad_stiffness,
+            0.5 * p.pad_damping,
+            &pads_half,
+        ));
+    }
+    let mut pad_elements = Vec::new();
+    for (suffix, k, c, pads) in pad_groups {
+        for kind in ["SPRINGA", "DASHPOTA"] {
+            let name = if kind == "SPRINGA" {
+                "SPRINGS"
+            } else {
+                "DASHPOTS"
+            };
+            let _ = writeln!(d, "*Element, type={kind}, elset=PAD-{name}{suffix}");
+            for (rail, sleeper) in pads.iter() {
+                let e = ids.element();
+                let _ = writeln!(d, "{e}, {rail}, {sleeper}");
+                pad_elements.push(e);
+            }
+        }
+        let _ = writeln!(
+            d,
+            "*Spring, elset=PAD-SPRINGS{suffix}\n{k}\n*Dashpot, elset=PAD-DASHPOTS{suffix}\n{c}"
+        );
+    }
+    set(&mut d, "*Elset", "PADS", &pad_elements);
+
+    // ----- ballast -----
+    d.push_str("**\n** Ballast (CPS4R), top at y = 0\n");
+    let x_min = (seats[0] - 0.5 * p.sleeper_width).min(0.0);
+    let x_max = (seats[seats.len() - 1] + 0.5 * p.sleeper_width).max(p.track_length);
+    let nx = ((x_max - x_min) / p.ballast_element - 1e-9).ceil().max(1.0) as usize;
+    let ny = (p.ballast_depth / p.ballast_element - 1e-9).ceil().max(1.0) as usize;
+    let first = ids.node + 1;
+    let bid = |i: usize, j: usize| first + (i + (nx + 1) * j) as u64;
+    let ballast_x: Vec<f64> = (0..=nx)
+        .map(|i| x_min + (x_max - x_min) * i as f64 / nx as f64)
+        .collect();
+    d.push_str("*Node\n");
+    for j in 0..=ny {
+        let y = -p.ballast_depth * (1.0 - j as f64 / ny as f64);
+        for x in &ballast_x {
+            let _ = writeln!(d, "{}, {x}, {y}", ids.node());
+        }
+    }
+    d.push_str("*Element, type=CPS4R, elset=BALLAST\n");
+    let mut top_elements = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let e = ids.element();
+            let _ = writeln!(
+                d,
+                "{e}, {}, {}, {}, {}",
+                bid(i, j),
+                bid(i + 1, j),
+                bid(i + 1, j + 1),
+                bid(i, j + 1)
+            );
+            if j + 1 == ny {
+                top_elements.push(e);
+            }
+        }
+    }
+    let _ = writeln!(
+        d,
+        "*Solid Section, elset=BALLAST, material=BALLAST\n{}",
+        p.ballast_thickness
+    );
+    let top: Vec<u64> = (0..=nx).map(|i| bid(i, ny)).collect();
+    let base: Vec<u64> = (0..=nx).map(|i| bid(i, 0)).collect();
+    set(&mut d, "*Nset", "BALLAST-TOP", &top);
+    set(&mut d, "*Nset", "BALLAST-BASE", &base);
+    set(&mut d, "*Elset", "BALLAST-TOP-ELEMENTS", &top_elements);
+
+    // ----- monitors around the joint -----
+    let joint_rail: Vec<u64> = left_x
+        .iter()
+        .zip(&left_nodes)
+        .chain(right_x.iter().zip(&right_nodes))
+        .filter(|(x, _)| (*x - p.joint_x).abs() <= half + 1e-9)
+        .map(|(_, n)| *n)
+        .collect();
+    set(&mut d, "*Nset", "JOINT-NODES", &joint_rail);
+    let near: Vec<usize> = (0..seats.len())
+        .filter(|&k| (seats[k] - p.joint_x).abs() <= p.sleeper_spacing + 1e-9)
+        .collect();
+    let joint_sleepers: Vec<u64> = near.iter().map(|&k| sleeper_centres[k]).collect();
+    let joint_ballast: Vec<u64> = near
+        .iter()
+        .map(|&k| top[nearest(&ballast_x, seats[k])])
+        .collect();
+    set(&mut d, "*Nset", "JOINT-SLEEPERS", &joint_sleepers);
+    set(&mut d, "*Nset", "JOINT-BALLAST", &joint_ballast);
+    let _ = writeln!(
+        d,
+        "*Nset, nset=RAIL-ENDS\n{}, {}",
+        left_nodes[0],
+        right_nodes[right_nodes.len() - 1]
+    );
+
+    // ----- wheels and bogie -----
+    wheels_and_bogie(&mut d, &mut ids, p);
+
+    materials(&mut d, p);
+    interactions(&mut d, p);
+    d.push_str(
+        "**\n** Boundary conditions: ballast base fixed, ballast top and sleepers held in x\n\
+         ** (and the sleepers in rotation) as the appendix's BC-4 and BC-5, rail ends in x\n\
+         *Boundary\nBALLAST-BASE, 1, 2\nBALLAST-TOP, 1, 1\nSLEEPERS, 1, 1\nSLEEPERS, 6, 6\n\
+         RAIL-ENDS, 1, 1\n",
+    );
+    steps(&mut d, p);
+    d
+}
+
+fn heading(d: &mut String, p: &JointedRail2dParams) {
+    let _ = writeln!(
+        d,
+        "*Heading\n2D jointed rail track (Girma's thesis, seed 003), generated by railfe {} (mesh jointed-rail-2d)",
+        env!("CARGO_PKG_VERSION")
+    );
+    d.push_str("** Parameters (TOML):\n");
+    let text = toml::to_string(p).unwrap_or_default();
+    for line in text.lines() {
+        let _ = writeln!(d, "**   {line}");
+    }
+}
+
+fn wheels_and_bogie(d: &mut String, ids: &mut Labels, p: &JointedRail2dParams) {
+    let r = p.wheel_radius;
+    let y_centre = p.rail_top_y() + r;
+    let y_bogie = y_centre + p.bogie_height;
+    let xs: Vec<f64> = (0..p.wheels)
+        .map(|i| p.start_x - i as f64 * p.wheel_spacing)
+        .collect();
+    d.push_str(
+        "**\n** Wheels: rigid R2D2 rims on the rail top, mass and rotary inertia at the centre\n",
+    );
+    let sides = 36;
+    let mut centres = Vec::new();
+    for (w, &x) in xs.iter().enumerate() {
+        let centre = ids.node();
+        centres.push(centre);
+        let _ = writeln!(d, "*Node\n{centre}, {x}, {y_centre}");
+        let rim: Vec<u64> = (0..sides).map(|_| ids.node()).collect();
+        for (i, n) in rim.iter().enumerate() {
+            let a = 2.0 * PI * i as f64 / sides as f64;
+            let _ = writeln!(d, "{n}, {}, {}", x + r * a.cos(), y_centre + r * a.sin());
+        }
+        let k = w + 1;
+        let _ = writeln!(d, "*Element, type=R2D2, elset=RIM-{k}");
+        for i in 0..sides {
+            let _ = writeln!(d, "{}, {}, {}", ids.element(), rim[i], rim[(i + 1) % sides]);
+        }
+        let _ = writeln!(
+            d,
+            "*Element, type=MASS, elset=WHEEL-MASS\n{}, {centre}\n\
+             *Element, type=ROTARYI, elset=WHEEL-INERTIA\n{}, {centre}\n\
+             *Nset, nset=WHEEL-{k}\n{centre}\n*Rigid Body, ref node=WHEEL-{k}, elset=RIM-{k}\n\
+             *Surface, type=ELEMENT, name=TREAD-{k}\nRIM-{k}, SPOS",
+            ids.element(),
+            ids.element()
+        );
+    }
+    let _ = writeln!(
+        d,
+        "*Mass, elset=WHEEL-MASS\n{}\n*Rotary Inertia, elset=WHEEL-INERTIA\n0., 0., {}",
+        p.wheel_mass,
+        0.5 * p.wheel_mass * r * r
+    );
+    set(d, "*Nset", "WHEEL", &centres);
+
+    d.push_str("**\n** Bogie: a mass on one suspension spring-dashpot per wheel\n");
+    let x_bogie = xs.iter().sum::<f64>() / xs.len() as f64;
+    let bogie = ids.node();
+    let _ = writeln!(d, "*Node\n{bogie}, {x_bogie}, {y_bogie}");
+    let seats: Vec<u64> = if p.wheels == 1 {
+        vec![bogie]
+    } else {
+        let seats: Vec<u64> = xs.iter().map(|_| ids.node()).collect();
+        for (n, x) in seats.iter().zip(&xs) {
+            let _ = writeln!(d, "{n}, {x}, {y_bogie}");
+        }
+        seats
+    };
+    let _ = writeln!(
+        d,
+        "*Element, type=MASS, elset=BOGIE-MASS\n{}, {bogie}\n*Mass, elset=BOGIE-MASS\n{}\n\
+         *Element, type=ROTARYI, elset=BOGIE-INERTIA\n{}, {bogie}\n\
+         *Rotary Inertia, elset=BOGIE-INERTIA\n0., 0., {}\n*Nset, nset=BOGIE\n{bogie}",
+        ids.element(),
+        p.bogie_mass,
+        ids.element(),
+        p.bogie_rotary_inertia
+    );
+    if p.wheels > 1 {
+        set(d, "*Nset", "BOGIE-SEATS", &seats);
+        d.push_str("*Rigid Body, ref node=BOGIE, tie nset=BOGIE-SEATS\n");
+    }
+    let mut suspension = Vec::new();
+    for kind in ["SPRINGA", "DASHPOTA"] {
+        let name = if kind == "SPRINGA" {
+            "SPRINGS"
+        } else {
+            "DASHPOTS"
+        };
+        let _ = writeln!(d, "*Element, type={kind}, elset=SUSPENSION-{name}");
+        for (seat, centre) in seats.iter().zip(&centres) {
+            let e = ids.element();
+            let _ = writeln!(d, "{e}, {seat}, {centre}");
+            suspension.push(e);
+        }
+    }
+    let _ = writeln!(
+        d,
+        "*Spring, elset=SUSPENSION-SPRINGS\n{}\n*Dashpot, elset=SUSPENSION-DASHPOTS\n{}",
+        p.suspension_stiffness, p.suspension_damping
+    );
+    set(d, "*Elset", "SUSPENSION", &suspension);
+}
+
+fn materials(d: &mut String, p: &JointedRail2dParams) {
+    let _ = writeln!(
+        d,
+        "**\n** Materials\n*Material, name=STEEL\n*Density\n{}\n*Elastic\n{}, {}\n\
+         *Material, name=CONCRETE\n*Density\n{}\n*Elastic\n{}, {}\n\
+         *Material, name=BALLAST\n*Density\n{}\n*Elastic\n{}, {}\n\
+         *Drucker Prager\n{}, {}, {}\n*Drucker Prager Hardening\n{}, 0.",
+        p.rail_density,
+        p.rail_young,
+        p.rail_poisson,
+        p.sleeper_density,
+        p.sleeper_young,
+        p.sleeper_poisson,
+        p.ballast_density,
+        p.ballast_young,
+        p.ballast_poisson,
+        p.ballast_friction_angle,
+        p.ballast_flow_stress_ratio,
+        p.ballast_dilation_angle,
+        p.ballast_yield_stress
+    );
+}
+
+fn interactions(d: &mut String, p: &JointedRail2dParams) {
+    d.push_str(
+        "**\n** Contact: each wheel tread (slave) on the rail heads (master, top fibre);\n\
+         ** the sleeper bottom fibre (slave) on the ballast top (master), no separation\n\
+         *Surface, type=ELEMENT, name=RAIL-HEAD\nRAILS, SPOS\n\
+         *Surface, type=ELEMENT, name=SLEEPER-BOTTOM\nSLEEPERS, SNEG\n\
+         *Surface, type=ELEMENT, name=BALLAST-SURFACE\nBALLAST-TOP-ELEMENTS, S3\n\
+         *Surface Interaction, name=WHEEL-RAIL\n",
+    );
+    if p.friction > 0.0 {
+        let _ = writeln!(d, "*Friction\n{}", p.friction);
+    }
+    match p.contact {
+        ContactLaw::Hertz => {
+            let _ = writeln!(
+                d,
+                "*Surface Behavior, pressure-overclosure=HERTZ, wheel radius={}",
+                p.wheel_radius
+            );
+        }
+        ContactLaw::Hard => d.push_str("*Surface Behavior, pressure-overclosure=HARD\n"),
+    }
+    d.push_str(
+        "*Surface Interaction, name=SLEEPER-BALLAST\n*Surface Behavior, no separation\n\
+         *Contact Pair, interaction=WHEEL-RAIL, mechanical constraint=PENALTY, cpset=WHEEL-RAIL\n",
+    );
+    for k in 1..=p.wheels {
+        let _ = writeln!(d, "TREAD-{k}, RAIL-HEAD");
+    }
+    d.push_str(
+        "*Contact Pair, interaction=SLEEPER-BALLAST, mechanical constraint=PENALTY, cpset=SLEEPER-BALLAST\n\
+         SLEEPER-BOTTOM, BALLAST-SURFACE\n",
+    );
+    if p.dip_depth > 0.0 {
+        let _ = writeln!(
+            d,
+            "** Mandal's cosine dip (000 Eq. 7), deepest at the joint\n\
+             *Rail Irregularity, type=COSINE DIP, pair=WHEEL-RAIL\n{}, {}, {}",
+            p.dip_depth,
+            p.dip_wavelength,
+            p.joint_x - 0.25 * p.dip_wavelength
+        );
+    }
+}
+
+fn steps(d: &mut String, p: &JointedRail2dParams) {
+    let [b1, b2] = p.bulk_viscosity;
+    let omega = -p.speed / p.wheel_radius;
+    let _ = writeln!(
+        d,
+        "**\n*Amplitude, name=LOAD-RAMP, definition=SMOOTH STEP, time=TOTAL TIME\n0., 0., {}, 1.\n\
+         *Amplitude, name=ACCELERATE, definition=SMOOTH STEP\n0., 0., {}, 1.\n\
+         **\n** Step 1: the wheels stand while their load is ramped in and the track settles\n\
+         *Step, name=settle\n*Dynamic, Explicit\n, {}\n*Bulk Viscosity\n{b1}, {b2}\n\
+         *Boundary\nWHEEL, 1, 1\nWHEEL, 6, 6\nBOGIE, 1, 1\n\
+         *Cload, amplitude=LOAD-RAMP\nWHEEL, 2, -{}\n\
+         *Output, field, time interval={}\n*Node Output\nU, V, A\n*Element Output\nS, MISES, PEEQ\n\
+         *Output, history, time interval={}\n\
+         *Node Output, nset=WHEEL\nU1, U2, V1, V2\n\
+         *Node Output, nset=BOGIE\nU2\n\
+         *Node Output, nset=JOINT-NODES\nU2, A2\n\
+         *Node Output, nset=JOINT-SLEEPERS\nU2, A2\n\
+         *Node Output, nset=JOINT-BALLAST\nU2, A2\n\
+         *Node Output, nset=TRACK-TOP\nU2, A2\n\
+         *Element Output, elset=JOINTBAR, reduce=MAX\nMISES\n\
+         *Element Output, elset=RAILS, reduce=MAX\nMISES\n\
+         *Contact Output, cpset=WHEEL-RAIL\nCFN, CFS\n\
+         *Energy Output\n*End Step\n\
+         **\n** Step 2: the wheels roll at the speed (velocity boundaries, smoothly ramped in)\n\
+         *Step, name=run\n*Dynamic, Explicit\n, {}\n*Bulk Viscosity\n{b1}, {b2}\n\
+         *Boundary, type=VELOCITY, amplitude=ACCELERATE\n\
+         WHEEL, 1, 1, {}\nWHEEL, 6, 6, {omega}\nBOGIE, 1, 1, {}\n*End Step",
+        p.settle_ramp,
+        p.accelerate_time,
+        p.settle_time,
+        p.wheel_load,
+        p.field_interval,
+        p.history_interval,
+        p.run_time,
+        p.speed,
+        p.speed
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_parameter_is_documented_once() {
+        let table = parameter_table(&JointedRail2dParams::default());
+        let documented: Vec<&str> = PARAMETER_DOCS.iter().map(|d| d.0).collect();
+        for key in table.keys() {
+            assert!(documented.contains(&key.as_str()), "{key} has no doc line");
+        }
+        assert_eq!(documented.len(), table.len());
+    }
+
+    #[test]
+    fn subdivision_keeps_the_key_points_and_the_size() {
+        let pts = subdivide(vec![0.0, 1.0, 0.25, 0.25], 0.1);
+        assert!(pts.iter().any(|x| (x - 0.25).abs() < 1e-15));
+        assert_eq!(pts.first(), Some(&0.0));
+        assert_eq!(pts.last(), Some(&1.0));
+        // 0 to 0.25 in 3 intervals, 0.25 to 1 in 8: 12 points.
+        assert_eq!(pts.len(), 12);
+        assert!(pts.windows(2).all(|w| w[1] - w[0] <= 0.1 + 1e-12));
+    }
+
+    #[test]
+    fn sleepers_straddle_or_carry_the_joint() {
+        let mut p = JointedRail2dParams::default();
+        let s = p.sleeper_positions();
+        // Suspended: 0.25, 0.75, ..., 23.75: 48 sleepers, none at the joint.
+        assert_eq!(s.len(), 48);
+        assert!(s.iter().all(|x| (x - p.joint_x).abs() >= 0.25 - 1e-12));
+        p.joint_support = JointSupport::Supported;
+        let s = p.sleeper_positions();
+        // Supported: 0, 0.5, ..., 24: 24 / 0.5 + 1 = 49 sleepers, one at the joint.
+        assert_eq!(s.len(), 49);
+        assert!(s.iter().any(|x| (x - p.joint_x).abs() < 1e-12));
+    }
+
+    #[test]
+    fn bolts_are_pitched_evenly_about_the_joint() {
+        let p = JointedRail2dParams::default();
+        let b = p.bolt_positions();
+        // 0.6 m bar, 4 bolts: pitch 0.15 m, at -0.225, -0.075, 0.075, 0.225 from the joint.
+        let expected = [-0.225, -0.075, 0.075, 0.225];
+        for (x, e) in b.iter().zip(expected) {
+            assert!((x - p.joint_x - e).abs() < 1e-12, "{x}");
+        }
+    }
+}
