@@ -4,7 +4,17 @@
 use railfe::output::history::CsvSeries;
 use railfe::post::plot::{self, Marker};
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A fresh directory under the target dir: the figures stay there to be looked at.
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("plot")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
 
 /// A decoded RGB image.
 struct Png {
@@ -172,10 +182,10 @@ fn write_energy(path: &Path, rows: usize) {
 
 #[test]
 fn plot_columns_of_one_quantity_is_one_panel_of_the_standard_size() {
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("history.csv");
+    let dir = out_dir("one_panel");
+    let csv = dir.join("history.csv");
     write_history(&csv, 2000);
-    let png = dir.path().join("u2.png");
+    let png = dir.join("u2.png");
     let written = plot::plot_columns(&csv, &["U2:".to_string()], &png, "Rail deflection").unwrap();
     assert_eq!(written, png);
     let image = read_png(&png);
@@ -186,10 +196,10 @@ fn plot_columns_of_one_quantity_is_one_panel_of_the_standard_size() {
 
 #[test]
 fn plot_columns_of_mixed_quantities_stacks_one_panel_each() {
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("history.csv");
+    let dir = out_dir("mixed");
+    let csv = dir.join("history.csv");
     write_history(&csv, 500);
-    let png = dir.path().join("all.png");
+    let png = dir.join("all.png");
     let columns = ["CFN:WHEEL-RAIL", "MISES:", "U2"].map(String::from);
     plot::plot_columns(&csv, &columns, &png, "Joint").unwrap();
     let image = read_png(&png);
@@ -199,10 +209,10 @@ fn plot_columns_of_mixed_quantities_stacks_one_panel_each() {
 
 #[test]
 fn unknown_column_names_the_available_ones() {
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("history.csv");
+    let dir = out_dir("unknown");
+    let csv = dir.join("history.csv");
     write_history(&csv, 10);
-    let png = dir.path().join("none.png");
+    let png = dir.join("none.png");
     let err = plot::plot_columns(&csv, &["RF2:N7".to_string()], &png, "t").unwrap_err();
     let message = err.to_string();
     assert!(message.contains("RF2:N7"), "{message}");
@@ -214,14 +224,11 @@ fn unknown_column_names_the_available_ones() {
 
 #[test]
 fn run_figures_writes_forces_and_stress_and_energy() {
-    let dir = tempfile::tempdir().unwrap();
-    write_history(&dir.path().join("history.csv"), 3000);
-    write_energy(&dir.path().join("energy.csv"), 200);
-    let written = plot::run_figures(dir.path()).unwrap();
-    let expected = [
-        dir.path().join("forces_and_stress.png"),
-        dir.path().join("energy.png"),
-    ];
+    let dir = out_dir("run_figures");
+    write_history(&dir.join("history.csv"), 3000);
+    write_energy(&dir.join("energy.csv"), 200);
+    let written = plot::run_figures(&dir).unwrap();
+    let expected = [dir.join("forces_and_stress.png"), dir.join("energy.png")];
     assert_eq!(written, expected);
     for png in &expected {
         let image = read_png(png);
@@ -236,14 +243,14 @@ fn run_figures_writes_forces_and_stress_and_energy() {
 
 #[test]
 fn run_figures_without_forces_or_stress_plots_the_first_columns() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = out_dir("run_figures_fallback");
     write_csv(
-        &dir.path().join("history.csv"),
+        &dir.join("history.csv"),
         &["U2:N5", "A2:N5", "ALLKE"],
         (0..100).map(|i| (i as f64 * 1e-4, vec![-1e-4 * i as f64, 3.0, 1.0])),
     );
-    write_energy(&dir.path().join("energy.csv"), 50);
-    let written = plot::run_figures(dir.path()).unwrap();
+    write_energy(&dir.join("energy.csv"), 50);
+    let written = plot::run_figures(&dir).unwrap();
     let names: Vec<_> = written.iter().map(|p| p.file_name().unwrap()).collect();
     assert_eq!(names, ["history.png", "energy.png"]);
     assert_eq!(read_png(&written[0]).height, plot::HEIGHT);
@@ -251,8 +258,8 @@ fn run_figures_without_forces_or_stress_plots_the_first_columns() {
 
 #[test]
 fn plot_series_with_markers_writes_the_figure() {
-    let dir = tempfile::tempdir().unwrap();
-    let png = dir.path().join("envelope.png");
+    let dir = out_dir("series");
+    let png = dir.join("envelope.png");
     let series: Vec<(String, Vec<(f64, f64)>)> = [60.0, 120.0]
         .iter()
         .map(|&speed| {
@@ -286,15 +293,15 @@ fn plot_series_with_markers_writes_the_figure() {
 #[test]
 #[ignore]
 fn run_figures_of_100k_rows_timing() {
-    let dir = tempfile::tempdir().unwrap();
-    write_history(&dir.path().join("history.csv"), 100_000);
-    write_energy(&dir.path().join("energy.csv"), 100_000);
+    let dir = out_dir("run_100k");
+    write_history(&dir.join("history.csv"), 100_000);
+    write_energy(&dir.join("energy.csv"), 100_000);
     let start = std::time::Instant::now();
-    let history = plot::History::read(&dir.path().join("history.csv")).unwrap();
+    let history = plot::History::read(&dir.join("history.csv")).unwrap();
     let read = start.elapsed();
     assert_eq!(history.time.len(), 100_000);
     let start = std::time::Instant::now();
-    plot::run_figures(dir.path()).unwrap();
+    plot::run_figures(&dir).unwrap();
     println!(
         "read 100k x 4 history: {:?}; run_figures (both CSVs of 100k rows, two PNGs): {:?}",
         read,

@@ -570,7 +570,9 @@ fn draw_panel(
         .y_desc(panel.y_label.as_str())
         .axis_desc_style((FONT_FAMILY, 20))
         .label_style((FONT_FAMILY, 15))
-        .light_line_style(RGBColor(235, 235, 235))
+        // A few light lines between labelled ones: a grid to read values, not a texture.
+        .max_light_lines(4)
+        .light_line_style(RGBColor(238, 238, 238))
         .bold_line_style(RGBColor(200, 200, 200))
         .draw()?;
     for (i, (name, series)) in panel.series.iter().enumerate() {
