@@ -307,6 +307,7 @@ impl JointedRail2dParams {
             ("ballast_density", self.ballast_density),
             ("ballast_young", self.ballast_young),
             ("ballast_yield_stress", self.ballast_yield_stress),
+            ("wheel_spacing", self.wheel_spacing),
             ("wheel_radius", self.wheel_radius),
             ("wheel_mass", self.wheel_mass),
             ("wheel_load", self.wheel_load),
@@ -382,20 +383,20 @@ impl JointedRail2dParams {
         if !(1..=3).contains(&self.wheels) {
             return Err(format!("wheels = {} must be 1, 2 or 3", self.wheels));
         }
-        if self.wheels > 1 && !(self.wheel_spacing > 2.0 * self.wheel_radius) {
+        if self.wheels > 1 && self.wheel_spacing <= 2.0 * self.wheel_radius {
             return Err(format!(
                 "wheel_spacing = {} must exceed the wheel diameter {}",
                 self.wheel_spacing,
                 2.0 * self.wheel_radius
             ));
         }
-        if self.joint_bar_bolts < 2 || self.joint_bar_bolts % 2 != 0 {
+        if self.joint_bar_bolts < 2 || !self.joint_bar_bolts.is_multiple_of(2) {
             return Err(format!(
                 "joint_bar_bolts = {} must be even and at least 2 (half on each rail)",
                 self.joint_bar_bolts
             ));
         }
-        if self.sleeper_elements < 2 || self.sleeper_elements % 2 != 0 {
+        if self.sleeper_elements < 2 || !self.sleeper_elements.is_multiple_of(2) {
             return Err(format!(
                 "sleeper_elements = {} must be even and at least 2 (the pad meets the centre node)",
                 self.sleeper_elements
@@ -656,7 +657,7 @@ pub fn write_deck(p: &JointedRail2dParams) -> String {
 
     d.push_str("**\n** Joint bar (B21, RECT), on the rails' axis, joined at the bolts\n");
     let half = 0.5 * p.joint_bar_length;
-    let mut bar_pts = vec![p.joint_x - half, p.joint_x + half, left_end, right_start];
+    let mut bar_pts = vec![p.joint_x - half, p.joint_x + half];
     bar_pts.extend(&bolts);
     let bar_x = subdivide(bar_pts, p.rail_element);
     let (bar_nodes, _) = beam_line(&mut d, &mut ids, &bar_x, y_rail, "JOINTBAR");
