@@ -606,6 +606,63 @@ mod tests {
         assert!((value(&table, "P2") - 1e5 * (6.0 * x + 1.0)).abs() < 0.1); // 7 digits printed
     }
 
+    #[derive(Parser)]
+    struct Post {
+        #[command(subcommand)]
+        cmd: PostCommand,
+    }
+
+    #[test]
+    fn post_arguments_parse() {
+        use clap::CommandFactory;
+        Post::command().debug_assert();
+        Formula::command().debug_assert();
+        let parse = |args: &str| {
+            Post::try_parse_from(std::iter::once("post").chain(args.split_whitespace()))
+        };
+        match parse("impact run --column CFN:WR --static 125e3 --start 0.1")
+            .unwrap()
+            .cmd
+        {
+            PostCommand::Impact {
+                static_load,
+                start,
+                cutoff,
+                ..
+            } => {
+                assert_eq!(
+                    (static_load, start, cutoff),
+                    (Some(125e3), Some(0.1), 200.0)
+                );
+            }
+            _ => panic!("not impact"),
+        }
+        match parse("spectrum run --transfer U2:N1 U2:N2 --window rectangular")
+            .unwrap()
+            .cmd
+        {
+            PostCommand::Spectrum {
+                transfer, window, ..
+            } => {
+                assert_eq!(transfer.unwrap(), vec!["U2:N1", "U2:N2"]);
+                assert_eq!(window, Window::Rectangular);
+            }
+            _ => panic!("not spectrum"),
+        }
+        // A spectrum needs a column or a transfer pair, not both.
+        assert!(parse("spectrum run").is_err());
+        assert!(parse("spectrum run --column A --transfer B C").is_err());
+    }
+
+    #[test]
+    fn mandal_from_parameters() {
+        // formula::tests::mandal_x_hand_value: X = 0.0492101; P1/P0 = 13 X + 1.05 = 1.689731.
+        let text =
+            formula("mandal --h 1.2e-3 --m 1e5 --v 27.78 --c-pad 65e3 --k-pad 450e6 --i 3.95e-5");
+        assert!((value(&text, "X") - 0.0492101).abs() < 1e-6, "{text}");
+        assert!((value(&text, "P1/P0") - 1.689731).abs() < 1e-5, "{text}");
+    }
+
     #[test]
     fn other_formula_commands_run() {
         let b = formula("boef --p 100e3 --k 166.6666667e6 --i 3038e-8 --a 0.6");
