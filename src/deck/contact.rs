@@ -602,12 +602,74 @@ impl Reader {
         Ok(())
     }
 
-    /// ABAQUS pretension needs a section, a reference node and a step load; railfe reads
-    /// the same intent from one keyword.
+    /// `*Pre-tension Section, element=<bolt element>, node=<pre-tension node>` (model data):
+    /// the bolt (B21, B31 or SPRINGA) is then loaded the ABAQUS way, by `*Cload` on the
+    /// pre-tension node's dof 1 (the force) and held by `*Boundary, fixed` on it (see
+    /// `history.rs`). The surface= form cuts a solid bolt, which railfe cannot pretension.
     pub(super) fn pre_tension_section(&mut self, b: &Block) -> Result<(), DeckError> {
-        Err(b.error(
-            "*Pre-tension Section is not supported: inside the step, use the railfe keyword *Bolt Load, name=NAME, elset=BOLT ELEMENTS with the force (N) on the data line, or the parameter fix to hold the bolt length",
-        ))
+        b.check_params(&["ELEMENT", "NODE", "SURFACE"])?;
+        if b.value("SURFACE")?.is_some() {
+            return Err(b.error(
+                "*Pre-tension Section, surface= (a bolt of solid elements) is not supported: model the bolt as B31 (or B21) beam elements or a SPRINGA connector and give *Pre-tension Section, element=<bolt element>, node=<pre-tension node>, or use the railfe keyword *Bolt Load, name=, elset=",
+            ));
+        }
+        if self.history.in_step() {
+            return Err(
+                b.error("*Pre-tension Section is model data: give it before the first *Step")
+            );
+        }
+        b.no_data()?;
+        let node = self.one_node(b, None, b.required("NODE")?, "node= (pre-tension node)")?;
+        let element = self.one_element(b, b.required("ELEMENT")?)?;
+        let el = &self.model.elements[element];
+        if !matches!(
+            el.etype,
+            ElementType::B21 | ElementType::B31 | ElementType::SPRINGA
+        ) {
+            return Err(b.error(format!(
+                "element {} is a {} element: a pre-tension section element= is a bolt of B21, B31 or SPRINGA elements",
+                el.label,
+                el.etype.name()
+            )));
+        }
+        // The node's dof 1 is read as the bolt force: on a node of the mesh it would also
+        // be a real load, so ABAQUS's separate reference node is required.
+        if let Some(e) = self.model.elements.iter().find(|e| e.nodes.contains(&node)) {
+            return Err(b.error(format!(
+                "pre-tension node {} belongs to element {}: give a node of no element (its dof 1 stands for the bolt force)",
+                self.model.node_name(node),
+                e.label
+            )));
+        }
+        self.history
+            .add_pretension_section(b, super::history::PretensionSection { node, element })
+    }
+
+    /// One element named by a parameter: its label, `Instance.label`, or a set of one.
+    fn one_element(&self, b: &Block, text: &str) -> Result<usize, DeckError> {
+        let text = text.trim();
+        let target = if let Ok(label) = text.parse::<u64>() {
+            Some((self.instance, label))
+        } else if self.instance.is_none() {
+            self.instance_label(text).map(|(i, l)| (Some(i), l))
+        } else {
+            None
+        };
+        if let Some(t) = target {
+            return self
+                .elem_ids
+                .get(&t)
+                .copied()
+                .ok_or_else(|| b.error(format!("undefined element {text}")));
+        }
+        match self.find_set(&self.model.elsets, self.instance, text) {
+            Some(s) if s.members.len() == 1 => Ok(s.members[0]),
+            Some(s) => Err(b.error(format!(
+                "element set '{text}' has {} elements: element= names one element",
+                s.members.len()
+            ))),
+            None => Err(b.error(format!("undefined element or element set '{text}'"))),
+        }
     }
 
     // ----- rail irregularities -----
@@ -767,5 +829,92 @@ mod tests {
         // Hand arithmetic to 5 significant figures, hence the 1e-4 relative tolerance.
         let c = zhai_hertz_constant(0.46);
         assert!((c / 1.1533e11 - 1.0).abs() < 1e-4, "{c}");
+    }
+}
+
+#[cfg(test)]
+mod pretension_tests {
+    use crate::deck::reader::read_str;
+
+    /// A SPRINGA bolt 10 between nodes 1 and 2, a free node 9 for the pre-tension section,
+    /// and `steps` after it.
+    fn deck(section: &str, steps: &str) -> String {
+        format!(
+            "*Node\n1, 0., 0., 0.\n2, 0., 0., 0.1\n3, 0., 0.1, 0.\n9, 0., 0., 0.05\n*Element, type=SPRINGA, elset=BOLT\n10, 1, 2\n*Element, type=MASS, elset=M\n11, 3\n*Spring, elset=BOLT\n1e9\n*Mass, elset=M\n1.\n*Amplitude, name=A\n0, 0, 1e-3, 1\n{section}{steps}"
+        )
+    }
+
+    const STEPS: &str = "*Step, name=Pre\n*Dynamic, Explicit\n, 1e-3\n*Cload, amplitude=A\n9, 1, 2e5\n3, 2, 5.\n*End Step\n*Step, name=Hold\n*Dynamic, Explicit\n, 1e-3\n*Boundary, fixed\n9, 1, 1\n*End Step\n";
+
+    #[test]
+    fn the_pre_tension_node_cload_is_the_bolt_force_and_its_fixed_boundary_holds_it() {
+        let m = read_str(
+            &deck("*Pre-tension Section, element=10, node=9\n", STEPS),
+            "pt.inp",
+        )
+        .unwrap();
+        let bolt = m.elements.iter().position(|e| e.label == 10).unwrap();
+        let pre = &m.steps[0].bolt_loads;
+        assert_eq!(pre.len(), 1);
+        assert_eq!(pre[0].elements, vec![bolt]);
+        assert_eq!(pre[0].force, Some(2e5));
+        assert_eq!(pre[0].amplitude.as_deref(), Some("A"));
+        // The pre-tension node's dof 1 is no nodal load; node 3's load stays one.
+        assert_eq!(m.steps[0].cloads.len(), 1);
+        assert_eq!(m.steps[0].cloads[0].nodes, vec![2]);
+        let hold = &m.steps[1].bolt_loads;
+        assert_eq!(hold.len(), 1);
+        assert_eq!(hold[0].force, None);
+        assert_eq!(hold[0].name, pre[0].name);
+    }
+
+    fn error(text: &str) -> String {
+        read_str(text, "pt.inp").unwrap_err().message
+    }
+
+    #[test]
+    fn pre_tension_section_errors() {
+        let e = error(&deck("*Pre-tension Section, surface=S, node=9\n", ""));
+        assert!(
+            e.contains(
+                "surface= (a bolt of solid elements) is not supported: model the bolt as B31"
+            ),
+            "{e}"
+        );
+        let e = error(&deck("*Pre-tension Section, element=11, node=9\n", ""));
+        assert!(e.contains("element 11 is a MASS element"), "{e}");
+        let e = error(&deck("*Pre-tension Section, element=10, node=3\n", ""));
+        assert!(
+            e.contains("pre-tension node 3 belongs to element 11"),
+            "{e}"
+        );
+        let e = error(&deck("*Pre-tension Section, element=12, node=9\n", ""));
+        assert!(e.contains("undefined element 12"), "{e}");
+        let section = "*Pre-tension Section, element=10, node=9\n";
+        let step = |body: &str| format!("*Step\n*Dynamic, Explicit\n, 1e-3\n{body}*End Step\n");
+        let e = error(&deck(section, &step("*Cload\n9, 2, 1e5\n")));
+        assert!(
+            e.contains("only its dof 1 (the bolt force) takes a *Cload"),
+            "{e}"
+        );
+        let e = error(&deck(section, &step("*Cload\n9, 1, -1e5\n")));
+        assert!(e.contains("must be positive (tension)"), "{e}");
+        let e = error(&deck(section, &step("*Boundary\n9, 1, 1\n")));
+        assert!(
+            e.contains("railfe holds a bolt with *Boundary, fixed"),
+            "{e}"
+        );
+        let e = error(&deck(section, &step("*Boundary, fixed\n3, 1, 1\n")));
+        assert!(
+            e.contains("*Boundary, fixed is supported on pre-tension nodes only"),
+            "{e}"
+        );
+        let e = error(&deck(
+            section,
+            &step("*Pre-tension Section, element=10, node=9\n"),
+        ));
+        assert!(e.contains("model data"), "{e}");
+        let e = error(&deck(&format!("{section}{section}"), ""));
+        assert!(e.contains("already has a *Pre-tension Section"), "{e}");
     }
 }

@@ -115,6 +115,16 @@ pub(super) struct History {
     field_outputs: Vec<FieldOutput>,
     history_outputs: Vec<HistoryOutput>,
     bolt_loads: Vec<BoltLoad>,
+    pretension_sections: Vec<PretensionSection>,
+}
+
+/// `*Pre-tension Section, element=, node=`: the ABAQUS way to load a bolt. The pre-tension
+/// node's dof 1 stands for the bolt's tightening: a `*Cload` on it is the bolt force, a
+/// `*Boundary, fixed` on it holds the bolt length reached. railfe reads both as the
+/// `*Bolt Load` of that one element (the pre-tension section), named after the node.
+pub(super) struct PretensionSection {
+    pub node: usize,
+    pub element: usize,
 }
 
 fn boundaries_of(table: &Table<BoundarySource>) -> Vec<Boundary> {
@@ -227,6 +237,29 @@ impl History {
 
     pub(super) fn model_boundaries(&self) -> Vec<Boundary> {
         boundaries_of(&self.model_boundaries)
+    }
+
+    /// Register a pre-tension section; one per node and per element.
+    pub(super) fn add_pretension_section(
+        &mut self,
+        b: &Block,
+        section: PretensionSection,
+    ) -> Result<(), DeckError> {
+        if self
+            .pretension_sections
+            .iter()
+            .any(|p| p.node == section.node || p.element == section.element)
+        {
+            return Err(
+                b.error("this element or pre-tension node already has a *Pre-tension Section")
+            );
+        }
+        self.pretension_sections.push(section);
+        Ok(())
+    }
+
+    fn pretension_at(&self, node: usize) -> Option<&PretensionSection> {
+        self.pretension_sections.iter().find(|p| p.node == node)
     }
 }
 
@@ -422,7 +455,10 @@ impl Reader {
         b.at_most_fields(d, 4)?;
         let n = b.label(d, 0, "number of eigenvalues")?;
         if n < 1 {
-            return Err(b.error_at(d, format!("number of eigenvalues must be at least 1, read {n}")));
+            return Err(b.error_at(
+                d,
+                format!("number of eigenvalues must be at least 1, read {n}"),
+            ));
         }
         let optional = |i: usize, what: &str| -> Result<Option<f64>, DeckError> {
             let Some(v) = b.opt_real(d, i, what)? else {
@@ -441,7 +477,10 @@ impl Reader {
         };
         if let (Some(lo), Some(hi)) = (step.min_frequency, step.max_frequency) {
             if hi <= lo {
-                return Err(b.error_at(d, format!("maximum frequency {hi} is not above the minimum {lo}")));
+                return Err(b.error_at(
+                    d,
+                    format!("maximum frequency {hi} is not above the minimum {lo}"),
+                ));
             }
         }
         let s = self.step_mut(b)?;
@@ -470,7 +509,8 @@ impl Reader {
     }
 
     pub(super) fn boundary(&mut self, b: &Block) -> Result<(), DeckError> {
-        b.check_params(&["TYPE", "AMPLITUDE", "OP"])?;
+        b.check_params(&["TYPE", "AMPLITUDE", "OP", "FIXED"])?;
+        let fixed = b.flag("FIXED");
         let kind = match b
             .choice("TYPE", &["DISPLACEMENT", "VELOCITY"], "DISPLACEMENT")?
             .as_str()
@@ -511,6 +551,7 @@ impl Reader {
                     )
                 }
             };
+            let nodes = self.pretension_boundary(b, d, nodes, &dofs, kind, fixed)?;
             entries.push((nodes, dofs, value, d.origin.clone()));
         }
         let table = if in_step {
@@ -549,6 +590,7 @@ impl Reader {
             let nodes = self.nodes_named(b, d, 0, self.instance)?;
             let dof = b.dof(d, 1)?;
             let magnitude = b.real(d, 2, "magnitude")?;
+            let nodes = self.pretension_cload(b, d, nodes, dof, magnitude, &amplitude)?;
             entries.push((nodes, dof, magnitude, d.origin.clone()));
         }
         let table = &mut self.history.cloads;
@@ -1007,6 +1049,11 @@ impl Reader {
             amplitude,
             origin: b.origin().clone(),
         };
+        self.set_bolt_load(b, load)
+    }
+
+    /// This step's bolt load: replaces an earlier step's one of the same name.
+    fn set_bolt_load(&mut self, b: &Block, load: BoltLoad) -> Result<(), DeckError> {
         let s = self.step_mut(b)?;
         let k = key(&load.name);
         if s.bolts_here.contains(&k) {
@@ -1021,6 +1068,113 @@ impl Reader {
             None => s.step.bolt_loads.push(load),
         }
         Ok(())
+    }
+
+    /// The name of the bolt load a pre-tension section's node drives.
+    fn pretension_bolt_name(&self, p: &PretensionSection) -> String {
+        format!("pre-tension node {}", self.model.node_name(p.node))
+    }
+
+    /// `*Cload` on pre-tension nodes: dof 1 is the bolt force (ABAQUS), read as the bolt
+    /// load of the section's element. Returns the other nodes, loaded as usual.
+    fn pretension_cload(
+        &mut self,
+        b: &Block,
+        d: &super::lexer::DataLine,
+        nodes: Vec<usize>,
+        dof: u8,
+        magnitude: f64,
+        amplitude: &Option<String>,
+    ) -> Result<Vec<usize>, DeckError> {
+        let (tightened, others): (Vec<usize>, Vec<usize>) = nodes
+            .into_iter()
+            .partition(|&n| self.history.pretension_at(n).is_some());
+        for n in tightened {
+            let p = self.history.pretension_at(n).expect("partitioned on it");
+            if dof != 1 {
+                return Err(b.error_at(
+                    d,
+                    format!(
+                        "node {} is a pre-tension node: only its dof 1 (the bolt force) takes a *Cload, read dof {dof}",
+                        self.model.node_name(n)
+                    ),
+                ));
+            }
+            if magnitude <= 0.0 {
+                return Err(b.error_at(
+                    d,
+                    format!("bolt force (pre-tension node dof 1) must be positive (tension), read {magnitude}"),
+                ));
+            }
+            let load = BoltLoad {
+                name: self.pretension_bolt_name(p),
+                elements: vec![p.element],
+                force: Some(magnitude),
+                amplitude: amplitude.clone(),
+                origin: d.origin.clone(),
+            };
+            self.set_bolt_load(b, load)?;
+        }
+        Ok(others)
+    }
+
+    /// `*Boundary` on pre-tension nodes: `fixed` on dof 1 holds the bolt length reached
+    /// (the bolt load's `fix`); anything else on dof 1 would prescribe a tightening length,
+    /// which railfe does not do. `fixed` elsewhere is refused (railfe does not freeze other
+    /// dofs at their current value). Returns the nodes for the ordinary boundary table:
+    /// all of them (a pre-tension node is part of no element, its boundary acts on nothing).
+    fn pretension_boundary(
+        &mut self,
+        b: &Block,
+        d: &super::lexer::DataLine,
+        nodes: Vec<usize>,
+        dofs: &[u8],
+        kind: BoundaryKind,
+        fixed: bool,
+    ) -> Result<Vec<usize>, DeckError> {
+        let (tightened, others): (Vec<usize>, Vec<usize>) = nodes
+            .into_iter()
+            .partition(|&n| self.history.pretension_at(n).is_some());
+        if fixed && !others.is_empty() {
+            return Err(b.error_at(
+                d,
+                format!(
+                    "*Boundary, fixed is supported on pre-tension nodes only (node {} is none): give the value to hold",
+                    self.model.node_name(others[0])
+                ),
+            ));
+        }
+        let mut kept = others;
+        for n in tightened {
+            if !dofs.contains(&1) {
+                kept.push(n);
+                continue;
+            }
+            let p = self.history.pretension_at(n).expect("partitioned on it");
+            let node = self.model.node_name(n);
+            if !self.history.in_step() {
+                return Err(b.error_at(
+                    d,
+                    format!("pre-tension node {node}: hold the bolt with *Boundary, fixed inside a *Step"),
+                ));
+            }
+            if !fixed || kind != BoundaryKind::Displacement {
+                return Err(b.error_at(
+                    d,
+                    format!("pre-tension node {node} dof 1: railfe holds a bolt with *Boundary, fixed (a prescribed tightening length or velocity is not supported; load the bolt by *Cload on dof 1)"),
+                ));
+            }
+            let load = BoltLoad {
+                name: self.pretension_bolt_name(p),
+                elements: vec![p.element],
+                force: None,
+                amplitude: None,
+                origin: d.origin.clone(),
+            };
+            self.set_bolt_load(b, load)?;
+            kept.push(n);
+        }
+        Ok(kept)
     }
 
     /// `*Contact Output` after an `*Output, history` (CFN, CFS, CPRESS) or

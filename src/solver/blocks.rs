@@ -112,7 +112,27 @@ pub struct BeamBlock<G> {
     pub geometry: Vec<G>,
     /// Current strain energy of each element (linear, total form: 0.5 f.u).
     pub strain_energy: Vec<f64>,
+    /// Bolt pretension: the axial force held in this step (NaN: none, the shortening stays
+    /// as it is), and the pretension shortening, a stress-free shortening of the element
+    /// (m) that the tensioning device put in (ABAQUS's pre-tension section adjustment).
+    pub pretension: Vec<f64>,
+    pub shortening: Vec<f64>,
     pub energy: Vec<EnergyIncrement>,
+}
+
+impl<G> Default for BeamBlock<G> {
+    fn default() -> Self {
+        BeamBlock {
+            elements: vec![],
+            conn: vec![],
+            section: vec![],
+            geometry: vec![],
+            strain_energy: vec![],
+            pretension: vec![],
+            shortening: vec![],
+            energy: vec![],
+        }
+    }
 }
 
 /// A beam section with the stiffness it gives with its material.
@@ -410,6 +430,9 @@ impl QuadBlock {
 /// frame) in, nodal forces and moments and the section forces out. B21 uses the in-plane
 /// part (u1, u2, ur3) and returns zero out-of-plane components.
 pub trait BeamKernel: Sync {
+    /// Element length and unit axis (node 1 to node 2, global frame).
+    fn length(&self) -> f64;
+    fn axis(&self) -> [f64; 3];
     fn forces(
         &self,
         stiffness: &beam::BeamStiffness,
@@ -419,6 +442,12 @@ pub trait BeamKernel: Sync {
 }
 
 impl BeamKernel for beam::B21Geometry {
+    fn length(&self) -> f64 {
+        self.length
+    }
+    fn axis(&self) -> [f64; 3] {
+        [self.cos, self.sin, 0.0]
+    }
     #[inline]
     fn forces(
         &self,
@@ -437,6 +466,12 @@ impl BeamKernel for beam::B21Geometry {
 }
 
 impl BeamKernel for beam::B31Geometry {
+    fn length(&self) -> f64 {
+        self.length
+    }
+    fn axis(&self) -> [f64; 3] {
+        self.rotation[0]
+    }
     #[inline]
     fn forces(
         &self,
@@ -457,9 +492,41 @@ impl BeamKernel for beam::B31Geometry {
     }
 }
 
+/// Total-form strain energy 0.5 (f.u + m.ur) of a linear beam.
+#[inline]
+fn beam_energy(f: &[[f64; 3]; 2], m: &[[f64; 3]; 2], u: &[[f64; 3]; 2], ur: &[[f64; 3]; 2]) -> f64 {
+    0.5 * (0..2)
+        .map(|i| {
+            (0..3)
+                .map(|d| f[i][d] * u[i][d] + m[i][d] * ur[i][d])
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+}
+
+/// The displacements the kernel sees for a pretension shortening `s`: node 2 moved by `s`
+/// along the axis. That stretches the element by `s` and nothing else (no rotation, no
+/// transverse motion), so the axial force grows by EA s / L and the offset-centroid moments
+/// follow it, while the kernel stays the plain linear beam.
+#[inline]
+fn shortened(mut u: [[f64; 3]; 2], axis: [f64; 3], s: f64) -> [[f64; 3]; 2] {
+    for d in 0..3 {
+        u[1][d] += s * axis[d];
+    }
+    u
+}
+
 impl<G: BeamKernel> BeamBlock<G> {
     /// Forces (slab) and moments (moment slab), 2 slots per element each. Linear beams
     /// in total form: the strain energy is 0.5 (f.u + m.ur), its change the increment.
+    ///
+    /// A bolt element under pretension holds its axial force exactly: the axial force is
+    /// linear in the shortening with slope EA / L, so one step sets the shortening that gives
+    /// the prescribed force at the current displacements (no control law to tune, no lag).
+    /// Every element of a bolt in series carries that force, as in the static bolt.
+    /// The energy the new shortening stores is work of the tensioning device (as for the
+    /// SPRINGA bolt). Without a pretension the shortening stays frozen (ABAQUS `fixed`),
+    /// and the bolt is elastic about it.
     pub fn internal_force(
         &mut self,
         input: &IncrementInput,
@@ -467,37 +534,44 @@ impl<G: BeamKernel> BeamBlock<G> {
         slab: &mut [[f64; 3]],
         mslab: &mut [[f64; 3]],
     ) -> EnergyIncrement {
+        let (conn, geometry, section, pretension) =
+            (&self.conn, &self.geometry, &self.section, &self.pretension);
         (
             self.strain_energy.par_chunks_mut(CHUNK),
+            self.shortening.par_chunks_mut(CHUNK),
             slab.par_chunks_mut(2 * CHUNK),
             mslab.par_chunks_mut(2 * CHUNK),
             self.energy.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (se, forces, moments, energy))| {
-                let mut sum = 0.0;
+            .for_each(|(c, (se, shortening, forces, moments, energy))| {
+                let (mut strain, mut work) = (0.0, 0.0);
                 for (k, w) in se.iter_mut().enumerate() {
                     let e = c * CHUNK + k;
-                    let u = gather(&self.conn[e], input.u);
-                    let ur = gather(&self.conn[e], input.ur);
-                    let sec = &sections[self.section[e] as usize];
-                    let (f, m, _) = self.geometry[e].forces(&sec.stiffness, &u, &ur);
-                    let new = 0.5
-                        * (0..2)
-                            .map(|i| {
-                                (0..3)
-                                    .map(|d| f[i][d] * u[i][d] + m[i][d] * ur[i][d])
-                                    .sum::<f64>()
-                            })
-                            .sum::<f64>();
-                    sum += new - *w;
-                    *w = new;
+                    let g = &geometry[e];
+                    let stiffness = &sections[section[e] as usize].stiffness;
+                    let ur = gather(&conn[e], input.ur);
+                    let u0 = gather(&conn[e], input.u);
+                    let mut u = shortened(u0, g.axis(), shortening[k]);
+                    let (mut f, mut m, sf) = g.forces(stiffness, &u, &ur);
+                    let deformed = beam_energy(&f, &m, &u, &ur);
+                    strain += deformed - *w;
+                    *w = deformed;
+                    if pretension[e].is_finite() {
+                        shortening[k] += (pretension[e] - sf.axial) * g.length() / stiffness.ea;
+                        u = shortened(u0, g.axis(), shortening[k]);
+                        (f, m, _) = g.forces(stiffness, &u, &ur);
+                        let tensioned = beam_energy(&f, &m, &u, &ur);
+                        work += tensioned - *w;
+                        *w = tensioned;
+                    }
                     forces[2 * k..2 * k + 2].copy_from_slice(&f);
                     moments[2 * k..2 * k + 2].copy_from_slice(&m);
                 }
                 *energy = EnergyIncrement {
-                    strain: sum,
+                    strain: strain + work,
+                    work,
                     ..Default::default()
                 };
             });
@@ -513,12 +587,51 @@ impl<G: BeamKernel> BeamBlock<G> {
         ur: &[[f64; 3]],
     ) -> beam::SectionForces {
         let sec = &sections[self.section[e] as usize];
-        let (_, _, s) = self.geometry[e].forces(
-            &sec.stiffness,
-            &gather(&self.conn[e], u),
-            &gather(&self.conn[e], ur),
-        );
+        let g = &self.geometry[e];
+        let u = shortened(gather(&self.conn[e], u), g.axis(), self.shortening[e]);
+        let (_, _, s) = g.forces(&sec.stiffness, &u, &gather(&self.conn[e], ur));
         s
+    }
+}
+
+impl super::Blocks {
+    /// Release every bolt pretension (a step starts without any; its `*Bolt Load`s then
+    /// set theirs): bolts keep the length they reached.
+    pub fn release_bolts(&mut self) {
+        if let Some(b) = self.springs.as_mut() {
+            b.pretension.fill(f64::NAN);
+        }
+        if let Some(b) = self.b21.as_mut() {
+            b.pretension.fill(f64::NAN);
+        }
+        if let Some(b) = self.b31.as_mut() {
+            b.pretension.fill(f64::NAN);
+        }
+    }
+
+    /// Hold the axial force of the bolt element in `slot` at `force` (N, tension positive;
+    /// NaN: release it, keeping its length). Elements that cannot be bolts are ignored
+    /// (the deck reader and `prepare` refuse them).
+    pub fn set_bolt_force(&mut self, slot: super::prepare::Slot, force: f64) {
+        use super::prepare::Slot;
+        match slot {
+            Slot::Spring(i) => {
+                if let Some(b) = self.springs.as_mut() {
+                    b.pretension[i as usize] = force;
+                }
+            }
+            Slot::B21(i) => {
+                if let Some(b) = self.b21.as_mut() {
+                    b.pretension[i as usize] = force;
+                }
+            }
+            Slot::B31(i) => {
+                if let Some(b) = self.b31.as_mut() {
+                    b.pretension[i as usize] = force;
+                }
+            }
+            _ => {}
+        }
     }
 }
 

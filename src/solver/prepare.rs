@@ -54,7 +54,6 @@ impl Lumping {
 /// Build the engine of a model. Errors point at the deck line of the offending element,
 /// section or material.
 pub fn prepare(model: Model) -> Result<Engine, DeckError> {
-    refuse_unsupported(&model)?;
     let n_nodes = model.nodes.len();
     let mut x0: Vec<[f64; 3]> = model.nodes.iter().map(|n| n.x).collect();
     // Ties first: adjusted slave nodes move (strain-free) before any geometry is built.
@@ -325,7 +324,7 @@ pub fn prepare(model: Model) -> Result<Engine, DeckError> {
                     if in_rigid[e] {
                         continue; // moves with its rigid body: mass only, no forces
                     }
-                    let b = blocks.b21.get_or_insert_with(new_beam_block);
+                    let b = blocks.b21.get_or_insert_with(BeamBlock::default);
                     slots[e] = Slot::B21(b.elements.len() as u32);
                     push_beam(b, e, c, si, g);
                 } else {
@@ -341,7 +340,7 @@ pub fn prepare(model: Model) -> Result<Engine, DeckError> {
                     if in_rigid[e] {
                         continue; // moves with its rigid body: mass only, no forces
                     }
-                    let b = blocks.b31.get_or_insert_with(new_beam_block);
+                    let b = blocks.b31.get_or_insert_with(BeamBlock::default);
                     slots[e] = Slot::B31(b.elements.len() as u32);
                     push_beam(b, e, c, si, g);
                 }
@@ -429,6 +428,7 @@ pub fn prepare(model: Model) -> Result<Engine, DeckError> {
         }
     }
     finish_energy_chunks(&mut blocks);
+    refuse_unsupported(&model, &slots)?;
 
     let damping_alpha: Vec<f64> = (0..n_nodes)
         .map(|n| {
@@ -526,37 +526,26 @@ fn reject_initial_overclosures(
 }
 
 /// What the deck reader accepts but the time loop cannot apply is refused here, never
-/// silently dropped: bolts pretensioned through beam elements.
-fn refuse_unsupported(model: &Model) -> Result<(), DeckError> {
+/// silently dropped: bolts whose elements have no internal force of their own (beams or
+/// connectors moving with a rigid body), checked once the element slots are known.
+fn refuse_unsupported(model: &Model, slots: &[Slot]) -> Result<(), DeckError> {
     for b in model.steps.iter().flat_map(|s| &s.bolt_loads) {
-        if let Some(&e) = b
-            .elements
-            .iter()
-            .find(|&&e| model.elements[e].etype != ElementType::SPRINGA)
-        {
-            return Err(err(
-                &b.origin,
-                format!(
-                    "*Bolt Load {}: element {} is a {}; railfe pretensions bolts modelled as SPRINGA connectors",
-                    b.name,
-                    model.element_name(e),
-                    model.elements[e].etype.name()
-                ),
-            ));
+        for &e in &b.elements {
+            let bolt_slot = matches!(slots[e], Slot::B21(_) | Slot::B31(_) | Slot::Spring(_));
+            if !bolt_slot {
+                return Err(err(
+                    &b.origin,
+                    format!(
+                        "*Bolt Load {}: element {} ({}) cannot be pretensioned: a bolt is made of B21, B31 or SPRINGA elements outside rigid bodies",
+                        b.name,
+                        model.element_name(e),
+                        model.elements[e].etype.name()
+                    ),
+                ));
+            }
         }
     }
     Ok(())
-}
-
-fn new_beam_block<G>() -> BeamBlock<G> {
-    BeamBlock {
-        elements: vec![],
-        conn: vec![],
-        section: vec![],
-        geometry: vec![],
-        strain_energy: vec![],
-        energy: vec![],
-    }
 }
 
 fn push_beam<G>(b: &mut BeamBlock<G>, e: usize, c: [u32; 2], si: u32, g: G) {
@@ -565,6 +554,8 @@ fn push_beam<G>(b: &mut BeamBlock<G>, e: usize, c: [u32; 2], si: u32, g: G) {
     b.section.push(si);
     b.geometry.push(g);
     b.strain_energy.push(0.0);
+    b.pretension.push(f64::NAN);
+    b.shortening.push(0.0);
 }
 
 fn finish_energy_chunks(b: &mut Blocks) {
