@@ -885,7 +885,7 @@ mod pretension_tests {
         assert!(e.contains("element 11 is a MASS element"), "{e}");
         let e = error(&deck("*Pre-tension Section, element=10, node=3\n", ""));
         assert!(
-            e.contains("pre-tension node 3 belongs to element 11"),
+            e.contains("pre-tension node N3 belongs to element 11"),
             "{e}"
         );
         let e = error(&deck("*Pre-tension Section, element=12, node=9\n", ""));
