@@ -66,6 +66,9 @@ const DEFAULT_SHIFT_FRACTION: f64 = 1e-8;
 /// Lanczos convergence tolerance on the residual of the operator's eigenpairs.
 const LANCZOS_TOLERANCE: f64 = 1e-12;
 
+/// faer's smallest Lanczos subspace (`MIN_DIM` in faer's operator::eigen).
+const LANCZOS_MIN_DIM: usize = 32;
+
 /// Natural modes of a model.
 #[derive(Clone, Debug, Default)]
 pub struct Modes {
@@ -147,6 +150,13 @@ pub fn extract(engine: &Engine, step: &Step) -> Result<Modes, Error> {
         }
         ask = wanted + below;
     };
+    if lambda.len() < ask.min(m) {
+        warnings.push(format!(
+            "Lanczos converged {} of the {} modes asked for",
+            lambda.len(),
+            ask.min(m)
+        ));
+    }
     if request.num_eigen > m {
         warnings.push(format!(
             "*Frequency asks for {} modes; the model has {m} dofs with mass",
@@ -465,7 +475,11 @@ fn assemble(engine: &Engine, map: &DofMap, warnings: &mut Vec<String>) -> System
 
     if let Some(h) = &b.hex {
         for e in 0..h.conn.len() {
-            let (g, el, khg) = (&h.geometry[e], elastic(h.material[e]), h.hourglass_stiffness[e]);
+            let (g, el, khg) = (
+                &h.geometry[e],
+                elastic(h.material[e]),
+                h.hourglass_stiffness[e],
+            );
             let ke = probe(24, |j, f| {
                 let mut du = [[0.0; 3]; 8];
                 du[j / 3][j % 3] = 1.0;
@@ -690,8 +704,10 @@ fn bonded_contact(
             ));
             continue;
         }
-        let (Some(slave), Some(master)) = (model.surfaces.get(&cp.slave), model.surfaces.get(&cp.master))
-        else {
+        let (Some(slave), Some(master)) = (
+            model.surfaces.get(&cp.slave),
+            model.surfaces.get(&cp.master),
+        ) else {
             continue; // the reader checked the names
         };
         let facets = master_facets(model, master);
@@ -826,7 +842,10 @@ impl System {
                     .iter()
                     .flat_map(|&a| kept.iter().map(move |&b| v[a * size + b]))
                     .collect();
-                (kept.iter().map(|&i| remap(u[i]).unwrap_or(0)).collect(), values)
+                (
+                    kept.iter().map(|&i| remap(u[i]).unwrap_or(0)).collect(),
+                    values,
+                )
             })
             .collect();
         self.n = count as usize;
@@ -958,6 +977,11 @@ impl ShiftInvert {
     /// The `k` eigenvalues lambda nearest sigma and their mass-normalised vectors.
     fn lowest(&self, k: usize, sigma: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
         let m = self.columns.len();
+        // faer's Lanczos needs a subspace smaller than the problem; small problems are
+        // solved densely: B column by column, then a symmetric eigen-decomposition.
+        if m <= (2 * LANCZOS_MIN_DIM).max(2 * k) {
+            return self.lowest_dense(k, sigma);
+        }
         let params = PartialEigenParams::default();
         let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch::<f64>(
             self,
@@ -998,6 +1022,31 @@ impl ShiftInvert {
     }
 }
 
+impl ShiftInvert {
+    /// [`ShiftInvert::lowest`] for small problems, by a dense eigen-decomposition of B.
+    fn lowest_dense(&self, k: usize, sigma: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let m = self.columns.len();
+        let eye = Mat::<f64>::identity(m, m);
+        let mut b = Mat::<f64>::zeros(m, m);
+        self.apply(b.as_mut(), eye.as_ref(), Par::Seq, MemStack::new(&mut []));
+        let sym = nalgebra::DMatrix::from_fn(m, m, |i, j| 0.5 * (b[(i, j)] + b[(j, i)]));
+        let eig = nalgebra::SymmetricEigen::new(sym);
+        let mut order: Vec<usize> = (0..m).collect();
+        order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+        order.truncate(k.min(m));
+        let y = Mat::<f64>::from_fn(m, order.len(), |i, j| eig.eigenvectors[(i, order[j])]);
+        let z = self.lift(y.as_ref());
+        let mut lambda = Vec::new();
+        let mut vectors = Vec::new();
+        for (j, &o) in order.iter().enumerate() {
+            let mu = eig.eigenvalues[o];
+            lambda.push(sigma + 1.0 / mu);
+            vectors.push((0..self.n).map(|i| z[(i, j)] / mu).collect());
+        }
+        (lambda, vectors)
+    }
+}
+
 impl LinOp<f64> for ShiftInvert {
     fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> faer::dyn_stack::StackReq {
         faer::dyn_stack::StackReq::EMPTY
@@ -1011,7 +1060,13 @@ impl LinOp<f64> for ShiftInvert {
         self.columns.len()
     }
 
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+    fn apply(
+        &self,
+        mut out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        _par: Par,
+        _stack: &mut MemStack,
+    ) {
         let z = self.lift(rhs);
         for c in 0..rhs.ncols() {
             for (j, col) in self.columns.iter().enumerate() {
@@ -1020,7 +1075,13 @@ impl LinOp<f64> for ShiftInvert {
         }
     }
 
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
         self.apply(out, rhs, par, stack);
     }
 }
@@ -1034,10 +1095,25 @@ mod tests {
     const E: f64 = 2.1e11;
     const RHO: f64 = 7850.0;
 
-    fn modes_of(deck: &str) -> Modes {
-        let model = read_str(deck, "test.inp").unwrap_or_else(|e| panic!("{e}"));
-        let step = model.steps[0].clone();
+    /// The deck's first step, made a `*Frequency` step for `n` modes. The decks carry a
+    /// `*Dynamic` step because the reader still refuses `*Frequency` inside a step (reported
+    /// to the lead); the extraction itself does not depend on how the step was read.
+    fn frequency_model(deck: &str, n: usize) -> (crate::solver::Engine, Step) {
+        let deck = format!("{deck}*Step\n*Dynamic, Explicit\n, 1e-3\n*End Step\n");
+        let model = read_str(&deck, "test.inp").unwrap_or_else(|e| panic!("{e}"));
+        let mut step = model.steps[0].clone();
+        step.frequency = Some(crate::model::FrequencyStep {
+            num_eigen: n,
+            min_frequency: None,
+            max_frequency: None,
+            shift: None,
+        });
         let engine = crate::solver::prepare(model).unwrap_or_else(|e| panic!("{e}"));
+        (engine, step)
+    }
+
+    fn modes_of(deck: &str, n: usize) -> Modes {
+        let (engine, step) = frequency_model(deck, n);
         extract(&engine, &step).unwrap_or_else(|e| panic!("{e}"))
     }
 
@@ -1046,7 +1122,7 @@ mod tests {
     }
 
     /// A straight B21 (planar) or B31 beam along x of `n` elements, RECT a x b, steel.
-    fn beam_deck(etype: &str, n: usize, length: f64, a: f64, boundaries: &str, modes: usize) -> String {
+    fn beam_deck(etype: &str, n: usize, length: f64, a: f64, boundaries: &str) -> String {
         let mut s = String::from("*Heading\nbeam\n*Node\n");
         for i in 0..=n {
             s += &format!("{}, {}, 0, 0\n", i + 1, length * i as f64 / n as f64);
@@ -1056,7 +1132,7 @@ mod tests {
             s += &format!("{}, {}, {}\n", i + 1, i + 1, i + 2);
         }
         s += &format!(
-            "*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {a}\n0., 0., -1.\n*Material, name=STEEL\n*Density\n{RHO}\n*Elastic\n{E}, 0.3\n{boundaries}*Step\n*Frequency\n{modes},\n*End Step\n"
+            "*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {a}\n0., 0., -1.\n*Material, name=STEEL\n*Density\n{RHO}\n*Elastic\n{E}, 0.3\n{boundaries}"
         );
         s
     }
@@ -1070,19 +1146,21 @@ mod tests {
         // 0.5 (3 pi r / L)^2 (1 + E/kG) = 0.15 %, the lumped rotary inertia of the elements
         // by (3 pi Le/L)^2/24 = 0.06 %, the mesh by less.
         let (l, a) = (2.0, 0.02);
-        let deck = beam_deck("B21", 80, l, a, "*Boundary\n1, 1, 2\n81, 2, 2\n", 3);
-        let m = modes_of(&deck);
+        let deck = beam_deck("B21", 80, l, a, "*Boundary\n1, 1, 2\n81, 2, 2\n");
+        let m = modes_of(&deck, 3);
         let (area, inertia) = (a * a, a.powi(4) / 12.0);
         let c = (E * inertia / (RHO * area)).sqrt();
         for k in 1..=3 {
             let exact = (k * k) as f64 * PI / (2.0 * l * l) * c;
             let f = m.frequencies[k - 1];
-            eprintln!("mode {k}: {f} Hz vs {exact} Hz ({:.4} %)", 100.0 * (f - exact) / exact);
+            eprintln!(
+                "mode {k}: {f} Hz vs {exact} Hz ({:.4} %)",
+                100.0 * (f - exact) / exact
+            );
             assert!(rel(f, exact) < 5e-3, "mode {k}: {f} vs {exact}");
         }
         // Mass normalisation: phi^T M phi = 1 with the engine's lumped mass.
-        let model = read_str(&deck, "t.inp").unwrap();
-        let engine = crate::solver::prepare(model).unwrap();
+        let (engine, _) = frequency_model(&deck, 3);
         let phi = &m.shapes[0];
         let rot = &m.rotations[0];
         let norm: f64 = (0..engine.node_count())
@@ -1101,22 +1179,33 @@ mod tests {
         // (Blevins table 8-1), 0.5 %: the shear correction of the first free-free mode is
         // about 0.5 (4.73 r / L)^2 (1 + E/kG) = 0.08 %.
         let (l, a) = (1.0, 0.02);
-        let m = modes_of(&beam_deck("B21", 80, l, a, "", 5));
+        let m = modes_of(&beam_deck("B21", 80, l, a, ""), 5);
         let c = (E * a.powi(4) / 12.0 / (RHO * a * a)).sqrt();
         let exact = 4.730_f64.powi(2) / (2.0 * PI * l * l) * c;
         eprintln!("{:?}", m.frequencies);
         // Rigid modes: "near 0" means below 1e-3 of the first flexural frequency (the shift
         // and round-off leave omega^2 ~ 1e-10 of the largest).
         for k in 0..3 {
-            assert!(m.frequencies[k] < 1e-3 * exact, "rigid mode {k}: {}", m.frequencies[k]);
+            assert!(
+                m.frequencies[k] < 1e-3 * exact,
+                "rigid mode {k}: {}",
+                m.frequencies[k]
+            );
         }
-        assert!(rel(m.frequencies[3], exact) < 5e-3, "{} vs {exact}", m.frequencies[3]);
+        assert!(
+            rel(m.frequencies[3], exact) < 5e-3,
+            "{} vs {exact}",
+            m.frequencies[3]
+        );
         // All the mass moves in the rigid translations: the effective masses in x and y
         // over all modes found sum to the total mass (rho A L), to round-off.
         let total = RHO * a * a * l;
         let sum_x: f64 = m.effective_mass.iter().map(|e| e[0]).sum();
         let sum_y: f64 = m.effective_mass.iter().map(|e| e[1]).sum();
-        assert!(rel(sum_x, total) < 1e-8 && rel(sum_y, total) < 1e-8, "{sum_x} {sum_y} {total}");
+        assert!(
+            rel(sum_x, total) < 1e-8 && rel(sum_y, total) < 1e-8,
+            "{sum_x} {sum_y} {total}"
+        );
         assert!(rel(m.free_mass[0], total) < 1e-12);
     }
 
@@ -1124,11 +1213,15 @@ mod tests {
     fn spring_mass_frequency_is_sqrt_k_over_m() {
         // One SPRINGA (k = 800 N/m) holding a 2 kg MASS along x: f = sqrt(k/m) / (2 pi),
         // 1e-9 (one dof: exact up to round-off).
-        let deck = "*Heading\nspring-mass\n*Node\n1, 0, 0, 0\n2, 1, 0, 0\n*Element, type=SPRINGA, elset=S\n1, 1, 2\n*Element, type=MASS, elset=M\n2, 2\n*Spring, elset=S\n800.\n*Mass, elset=M\n2.\n*Boundary\n1, ENCASTRE\n2, 2, 3\n*Step\n*Frequency\n1,\n*End Step\n";
-        let m = modes_of(deck);
+        let deck = "*Heading\nspring-mass\n*Node\n1, 0, 0, 0\n2, 1, 0, 0\n*Element, type=SPRINGA, elset=S\n1, 1, 2\n*Element, type=MASS, elset=M\n2, 2\n*Spring, elset=S\n800.\n*Mass, elset=M\n2.\n*Boundary\n1, ENCASTRE\n2, 2, 3\n";
+        let m = modes_of(deck, 1);
         let exact = (800.0f64 / 2.0).sqrt() / (2.0 * PI);
         assert_eq!(m.frequencies.len(), 1);
-        assert!(rel(m.frequencies[0], exact) < 1e-9, "{} vs {exact}", m.frequencies[0]);
+        assert!(
+            rel(m.frequencies[0], exact) < 1e-9,
+            "{} vs {exact}",
+            m.frequencies[0]
+        );
         // The whole 2 kg participates in x: Gamma^2 = m.
         assert!(rel(m.effective_mass[0][0], 2.0) < 1e-9);
         assert_eq!(m.dof_count, 1);
@@ -1149,8 +1242,8 @@ mod tests {
         for i in 0..n {
             s += &format!("{}, {}, {}\n", i + 1, i + 1, i + 2);
         }
-        s += &format!("*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {b}\n0., 0., -1.\n*Material, name=STEEL\n*Density\n{RHO}\n*Elastic\n{E}, 0.3\n*Boundary\n1, ENCASTRE\n*Step\n*Frequency\n2,\n*End Step\n");
-        let m = modes_of(&s);
+        s += &format!("*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {b}\n0., 0., -1.\n*Material, name=STEEL\n*Density\n{RHO}\n*Elastic\n{E}, 0.3\n*Boundary\n1, ENCASTRE\n");
+        let m = modes_of(&s, 2);
         let area = a * b;
         let i_soft = b * a.powi(3) / 12.0;
         let i_stiff = a * b.powi(3) / 12.0;
@@ -1162,10 +1255,8 @@ mod tests {
 
     #[test]
     fn nonzero_boundary_is_refused() {
-        let deck = "*Heading\nx\n*Node\n1, 0, 0, 0\n2, 1, 0, 0\n*Element, type=SPRINGA, elset=S\n1, 1, 2\n*Element, type=MASS, elset=M\n2, 2\n*Spring, elset=S\n800.\n*Mass, elset=M\n2.\n*Boundary\n1, ENCASTRE\n2, 2, 2, 0.1\n*Step\n*Frequency\n1,\n*End Step\n";
-        let model = read_str(deck, "t.inp").unwrap();
-        let step = model.steps[0].clone();
-        let engine = crate::solver::prepare(model).unwrap();
+        let deck = "*Heading\nx\n*Node\n1, 0, 0, 0\n2, 1, 0, 0\n*Element, type=SPRINGA, elset=S\n1, 1, 2\n*Element, type=MASS, elset=M\n2, 2\n*Spring, elset=S\n800.\n*Mass, elset=M\n2.\n*Boundary\n1, ENCASTRE\n2, 2, 2, 0.1\n";
+        let (engine, step) = frequency_model(deck, 1);
         let e = extract(&engine, &step).unwrap_err().to_string();
         assert!(e.contains("zero-valued"), "{e}");
     }
