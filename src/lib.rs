@@ -37,5 +37,6 @@ pub mod model;
 pub mod output;
 pub mod post;
 pub mod solver;
+pub mod validate;
 
 pub use error::{DeckError, Error, RunError};

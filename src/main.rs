@@ -1,4 +1,5 @@
-//! The `railfe` command line: run and check ABAQUS-style decks.
+//! The `railfe` command line: run and check ABAQUS-style decks, generate models, read
+//! results and evaluate the source papers' formulas.
 
 use clap::{Parser, Subcommand};
 use railfe::solver::{self, RunOptions};
@@ -45,6 +46,52 @@ enum Command {
         deck: Option<PathBuf>,
         #[arg(long, default_value_t = 0.9, value_parser = safety_factor)]
         safety_factor: f64,
+    },
+    /// Generate a model deck from a TOML parameter file.
+    #[command(subcommand)]
+    Mesh(MeshCommand),
+    /// Read a run's results: impact peaks, spectra, envelopes, plots.
+    #[command(subcommand)]
+    Post(railfe::post::cli::PostCommand),
+    /// Closed-form impact and track formulas of the source papers (SI units).
+    #[command(subcommand)]
+    Formula(railfe::post::cli::FormulaCommand),
+    /// Run a validation study and write its report.
+    #[command(subcommand)]
+    Validate(ValidateCommand),
+}
+
+#[derive(Subcommand)]
+enum MeshCommand {
+    /// The 2D jointed-rail track of Girma's thesis (rails, joint bar, pads, sleepers,
+    /// Drucker-Prager ballast, wheel and bogie).
+    #[command(name = "jointed-rail-2d")]
+    JointedRail2d {
+        /// Parameter file (TOML); every parameter is optional, defaults are the thesis'.
+        params: Option<PathBuf>,
+        /// The deck to write.
+        #[arg(short, long, default_value = "inputs/jointed_rail_2d.inp")]
+        out: PathBuf,
+        /// Print the parameters with their defaults, units and sources, and exit.
+        #[arg(long)]
+        print_defaults: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum ValidateCommand {
+    /// The thesis' studies on the 2D jointed-rail model (speed, pads, joint support, wheels,
+    /// wheel radius, dipped joint): validation/jointed-rail-2d/REPORT.md.
+    #[command(name = "jointed-rail-2d")]
+    JointedRail2d {
+        /// Report directory.
+        #[arg(long, default_value = "validation/jointed-rail-2d")]
+        dir: PathBuf,
+        /// Only the cases whose label contains this text (with the base case).
+        #[arg(long)]
+        only: Option<String>,
+        #[arg(long, default_value_t = default_threads())]
+        threads: usize,
     },
 }
 
@@ -93,7 +140,68 @@ fn main() -> ExitCode {
             let deck = deck.unwrap_or_else(|| PathBuf::from(DEFAULT_DECK));
             check(&deck, safety_factor)
         }
+        Command::Mesh(MeshCommand::JointedRail2d {
+            params,
+            out,
+            print_defaults,
+        }) => mesh_jointed_rail_2d(params.as_deref(), &out, print_defaults),
+        Command::Post(cmd) => print_result(railfe::post::cli::run_post(cmd)),
+        Command::Formula(cmd) => print_result(railfe::post::cli::run_formula(cmd)),
+        Command::Validate(ValidateCommand::JointedRail2d { dir, only, threads }) => {
+            let opts = railfe::validate::ValidateOptions { dir, threads, only };
+            match railfe::validate::jointed_rail_2d(&opts) {
+                Ok(path) => {
+                    println!("report     {}", path.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => report(&e),
+            }
+        }
     }
+}
+
+fn print_result(result: Result<String, Error>) -> ExitCode {
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            if !text.ends_with('\n') {
+                println!();
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => report(&e),
+    }
+}
+
+fn mesh_jointed_rail_2d(params: Option<&Path>, out: &Path, print_defaults: bool) -> ExitCode {
+    use railfe::mesh::jointed_rail_2d::{defaults_toml, write_deck, JointedRail2dParams};
+    if print_defaults {
+        print!("{}", defaults_toml());
+        return ExitCode::SUCCESS;
+    }
+    let p = match params {
+        None => JointedRail2dParams::default(),
+        Some(path) => {
+            let text = match std::fs::read_to_string(path) {
+                Ok(t) => t,
+                Err(e) => return report(&Error::io(format!("reading {}", path.display()), e)),
+            };
+            match JointedRail2dParams::from_toml(&text, &path.display().to_string()) {
+                Ok(p) => p,
+                Err(e) => return report(&Error::Deck(e)),
+            }
+        }
+    };
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            return report(&Error::io(format!("creating {}", dir.display()), e));
+        }
+    }
+    if let Err(e) = std::fs::write(out, write_deck(&p)) {
+        return report(&Error::io(format!("writing {}", out.display()), e));
+    }
+    println!("deck       {}", out.display());
+    ExitCode::SUCCESS
 }
 
 fn stem(deck: &Path) -> String {
@@ -135,11 +243,34 @@ fn run(
         safety_factor,
     };
     match solver::run(model, &opts) {
-        Ok(outcome) => {
+        Ok(mut outcome) => {
+            // Pictures of the run next to its histories (even of an aborted run: they show
+            // how it went wrong).
+            match railfe::post::plot::run_figures(&opts.out_dir) {
+                Ok(plots) => {
+                    outcome.summary.files.plots =
+                        plots.iter().map(|p| p.display().to_string()).collect();
+                    let path = opts.out_dir.join("summary.json");
+                    if let Err(e) = railfe::output::summary::write_summary(&path, &outcome.summary)
+                    {
+                        eprintln!("railfe: warning: {e}");
+                    }
+                }
+                Err(e) => eprintln!("railfe: warning: no plots: {e}"),
+            }
             println!(
                 "{}",
                 railfe::output::summary::print_summary(&outcome.summary)
             );
+            let steps = &outcome.summary.steps;
+            let run_start: f64 = steps
+                .iter()
+                .take(steps.len().saturating_sub(1))
+                .map(|s| s.time_period)
+                .sum();
+            if let Some(text) = railfe::post::cli::impact_summary(&opts.out_dir, run_start) {
+                println!("{text}");
+            }
             match outcome.aborted {
                 Some(e) => {
                     eprintln!("railfe: {e}");

@@ -554,19 +554,19 @@ fn irregularity_table_must_increase() {
 }
 
 #[test]
-fn pre_tension_section_points_to_bolt_load() {
+fn pre_tension_section_checks() {
     fails(
         &format!(
             "{}*Pre-tension Section, element=1, node=1\n",
             contact_base()
         ),
         18,
-        "*Pre-tension Section is not supported: inside the step, use the railfe keyword *Bolt Load",
+        "element 1 is a CPS4R element: a pre-tension section element= is a bolt of B21, B31 or SPRINGA elements",
     );
     fails(
         &in_step("*Pre-tension Section, element=1, node=1\n"),
         21,
-        "use the railfe keyword *Bolt Load, name=NAME, elset=BOLT ELEMENTS",
+        "*Pre-tension Section is model data: give it before the first *Step",
     );
 }
 

@@ -46,9 +46,13 @@
 //!   the wheels in rotation. The pad dashpots damp the rest, so the wheel meets the joint in
 //!   equilibrium. The bogie mass is inertia only: its 0.87 Hz bounce on the suspension is far
 //!   slower than a run, so it behaves as a nearly fixed reference above the spring.
-//! - Step `run`: velocity boundaries V on dof 1 of wheels and bogie and -V/R on the wheels'
-//!   dof 6 (rolling in +x), ramped in by a smooth step over `accelerate_time` (a jump from rest
-//!   is an impulse that rings the track).
+//! - Step `accelerate` (`accelerate_time`): velocity boundaries V on dof 1 of wheels and
+//!   bogie and -V/R on the wheels' dof 6 (rolling in +x), ramped in by a smooth step (a jump
+//!   from rest is an impulse that rings the track).
+//! - Step `run` (the rest of `run_time`): V held on dof 1, the wheels' rotation free, so they
+//!   roll under friction as the thesis' wheel with its initial rolling speed does. (Holding
+//!   -V/R would make the wheel, whose centre sits R - delta above the rail, creep at
+//!   V delta / R and slide at mu N: a braking force of 37 kN on the rail.)
 
 use crate::error::DeckError;
 use crate::model::Origin;
@@ -433,9 +437,9 @@ impl JointedRail2dParams {
                 self.settle_ramp, self.settle_time
             ));
         }
-        if self.accelerate_time > self.run_time {
+        if self.accelerate_time >= self.run_time {
             return Err(format!(
-                "accelerate_time = {} must not exceed run_time = {}",
+                "accelerate_time = {} must be shorter than run_time = {}",
                 self.accelerate_time, self.run_time
             ));
         }
@@ -1033,17 +1037,26 @@ fn steps(d: &mut String, p: &JointedRail2dParams) {
          *Element Output, elset=RAILS, reduce=MAX\nMISES\n\
          *Contact Output, cpset=WHEEL-RAIL\nCFN, CFS\n\
          *Energy Output\n*End Step\n\
-         **\n** Step 2: the wheels roll at the speed (velocity boundaries, smoothly ramped in)\n\
-         *Step, name=run\n*Dynamic, Explicit\n, {}\n*Bulk Viscosity\n{b1}, {b2}\n\
+         **\n** Step 2: the wheels are brought to the speed, rolling (velocity boundaries,\n\
+         ** smoothly ramped in)\n\
+         *Step, name=accelerate\n*Dynamic, Explicit\n, {}\n*Bulk Viscosity\n{b1}, {b2}\n\
          *Boundary, type=VELOCITY, amplitude=ACCELERATE\n\
-         WHEEL, 1, 1, {}\nWHEEL, 6, 6, {omega}\nBOGIE, 1, 1, {}\n*End Step",
+         WHEEL, 1, 1, {}\nWHEEL, 6, 6, {omega}\nBOGIE, 1, 1, {}\n*End Step\n\
+         **\n** Step 3: the speed is held and the wheels turn freely, rolling under friction\n\
+         ** (the thesis gives its wheel the rolling speed as an initial condition, section 3.3);\n\
+         ** a prescribed V/R would make the wheel creep by V delta/R and slide at mu N.\n\
+         *Step, name=run\n*Dynamic, Explicit\n, {}\n*Bulk Viscosity\n{b1}, {b2}\n\
+         *Boundary, type=VELOCITY, op=NEW\nWHEEL, 1, 1, {}\nBOGIE, 1, 1, {}\n*End Step",
         p.settle_ramp,
         p.accelerate_time,
         p.settle_time,
         p.wheel_load,
         p.field_interval,
         p.history_interval,
-        p.run_time,
+        p.accelerate_time,
+        p.speed,
+        p.speed,
+        ((p.run_time - p.accelerate_time) * 1e9).round() / 1e9,
         p.speed,
         p.speed
     );

@@ -490,11 +490,9 @@ impl<'o> Runner<'o> {
                 break Ok(());
             }
             self.commit(snapshot);
-            if let Some(springs) = self.engine.blocks.springs.as_mut() {
-                for (i, force, amp) in &ramped_bolts {
-                    let a = super::amplitude::value(amp, t + dt, t0 + t + dt);
-                    springs.pretension[*i as usize] = force * a;
-                }
+            for (slot, force, amp) in &ramped_bolts {
+                let a = super::amplitude::value(amp, t + dt, t0 + t + dt);
+                self.engine.blocks.set_bolt_force(*slot, force * a);
             }
             self.advance(dt, step.explicit.bulk_viscosity);
             self.increments += 1;
@@ -536,25 +534,23 @@ impl<'o> Runner<'o> {
     /// Bolt pretension of this step: a bolt with a force holds it (scaled by its
     /// amplitude, if any: those are returned, to be updated every increment); one marked
     /// `fix`, or not named, keeps the length it has.
-    fn apply_bolt_loads(&mut self, step: &Step) -> Vec<(u32, f64, crate::model::Amplitude)> {
+    fn apply_bolt_loads(
+        &mut self,
+        step: &Step,
+    ) -> Vec<(super::prepare::Slot, f64, crate::model::Amplitude)> {
         let e = &mut self.engine;
         let mut ramped = Vec::new();
-        let Some(springs) = e.blocks.springs.as_mut() else {
-            return ramped;
-        };
-        springs.pretension.fill(f64::NAN);
+        e.blocks.release_bolts();
         for bolt in &step.bolt_loads {
             let amp = bolt
                 .amplitude
                 .as_ref()
                 .and_then(|a| e.model.amplitudes.get(a));
+            let force = bolt.force.unwrap_or(f64::NAN);
             for &el in &bolt.elements {
-                if let super::prepare::Slot::Spring(i) = e.slots[el] {
-                    let force = bolt.force.unwrap_or(f64::NAN);
-                    springs.pretension[i as usize] = force;
-                    if let (Some(a), true) = (amp, force.is_finite()) {
-                        ramped.push((i, force, a.clone()));
-                    }
+                e.blocks.set_bolt_force(e.slots[el], force);
+                if let (Some(a), true) = (amp, force.is_finite()) {
+                    ramped.push((e.slots[el], force, a.clone()));
                 }
             }
         }
