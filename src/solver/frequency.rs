@@ -902,7 +902,7 @@ impl System {
 
 enum Factor {
     Cholesky(faer::sparse::linalg::solvers::Llt<usize, f64>),
-    Lu(faer::sparse::linalg::solvers::Lu<usize, f64>),
+    Lu(Box<faer::sparse::linalg::solvers::Lu<usize, f64>>),
 }
 
 /// B = L^T (K - sigma M)^-1 L.
@@ -940,10 +940,9 @@ impl ShiftInvert {
                 format!("K - sigma M is not positive definite ({e:?}): a mechanism without mass (a massless node or rotation with no stiffness holding it)")
             })?)
         } else {
-            Factor::Lu(
-                a.sp_lu()
-                    .map_err(|e| format!("K - sigma M is singular at the shift ({e:?})"))?,
-            )
+            Factor::Lu(Box::new(a.sp_lu().map_err(|e| {
+                format!("K - sigma M is singular at the shift ({e:?})")
+            })?))
         };
         Ok(ShiftInvert {
             factor,
