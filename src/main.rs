@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// The default example deck, run when `railfe run` is given no deck.
-const DEFAULT_DECK: &str = "inputs/hex_bar_impact.inp";
+const DEFAULT_DECK: &str = "inputs/jointed_rail_2d.inp";
 
 #[derive(Parser)]
 #[command(

@@ -12,6 +12,7 @@
 
 use crate::error::Error;
 use crate::mesh::jointed_rail_2d::{JointSupport, JointedRail2dParams};
+use crate::post::formula;
 use crate::post::impact::{impact_peaks, ImpactOptions};
 use crate::post::plot::{self, History};
 use crate::solver::{self, RunOptions};
@@ -45,6 +46,14 @@ pub struct CaseResult {
     pub energy_error: f64,
     pub wall_s: f64,
     pub run_dir: PathBuf,
+    /// Time the leading wheel reaches the joint, and (time - that, wheel-rail force) of the
+    /// running step, for the figures.
+    pub t_joint: f64,
+    pub force: Vec<(f64, f64)>,
+    pub p1_time: f64,
+    pub p2_time: f64,
+    /// Settled wheel-centre deflection (m, positive down) at the end of the settling step.
+    pub wheel_settled_u2: f64,
 }
 
 /// One case: a label and its parameters.
@@ -149,7 +158,31 @@ pub fn jointed_rail_2d(opts: &ValidateOptions) -> Result<PathBuf, Error> {
         );
         results.push(run_case(case, &decks, &runs, opts.threads)?);
     }
-    write_report(&opts.dir, &results)
+    eprintln!("railfe validate: the track's first {MODES} modes");
+    let modes = track_modes(&decks, &runs, opts.threads)?;
+    write_report(&opts.dir, &results, &modes)
+}
+
+/// Number of track modes extracted (issue 5: the first 100).
+const MODES: usize = 100;
+
+/// The first MODES natural frequencies of the thesis track with the vehicle held still
+/// (wheel and bogie reference nodes fixed; the wheel-rail contact is not part of a
+/// frequency step), the sleepers bonded to the ballast.
+fn track_modes(decks: &Path, runs: &Path, threads: usize) -> Result<Vec<f64>, Error> {
+    let text = crate::mesh::jointed_rail_2d::write_deck(&JointedRail2dParams::default());
+    let model_part = text.split("\n*Step").next().unwrap_or(&text);
+    let deck = format!(
+        "{model_part}\n*Step, name=modes\n*Frequency\n{MODES},\n*Boundary\nWHEEL, 1, 6\nBOGIE, 1, 6\n*End Step\n"
+    );
+    let path = decks.join("modes.inp");
+    std::fs::write(&path, deck).map_err(|e| Error::io(format!("writing {}", path.display()), e))?;
+    let model = crate::deck::read(&path)?;
+    let mut opts = RunOptions::new(runs.join("modes"), "modes");
+    opts.threads = threads;
+    opts.quiet = true;
+    let outcome = solver::run(model, &opts)?;
+    Ok(outcome.summary.frequencies)
 }
 
 fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<CaseResult, Error> {
@@ -170,6 +203,7 @@ fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<Ca
         names("JOINT-SLEEPERS"),
         names("JOINT-BALLAST"),
     );
+    let wheel_names = names("WHEEL");
     let run_dir = runs.join(&case.label);
     let mut opts = RunOptions::new(run_dir.clone(), &case.label);
     opts.threads = threads;
@@ -219,6 +253,18 @@ fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<Ca
                 std::io::Error::other("no CFN column"),
             )
         })?;
+    // The static load: the mean force over the last 10 ms of the settling step (the
+    // suspension's spring takes a little of the applied load, see the generator).
+    let settled = {
+        let w: Vec<f64> = h
+            .time
+            .iter()
+            .zip(&h.values[cfn])
+            .filter(|(t, _)| **t >= t_run - 0.01 && **t <= t_run)
+            .map(|(_, f)| *f)
+            .collect();
+        w.iter().sum::<f64>() / w.len().max(1) as f64
+    };
     let t_joint = t_run
         + p.accelerate_time
         + (p.joint_x - (p.start_x + 0.5 * p.speed * p.accelerate_time)) / p.speed;
@@ -227,7 +273,7 @@ fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<Ca
         &h.values[cfn],
         &ImpactOptions {
             start: Some(t_joint),
-            static_load: Some(p.wheel_load),
+            static_load: Some(settled),
             ..ImpactOptions::default()
         },
     )?;
@@ -241,7 +287,28 @@ fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<Ca
         ballast_u2: peak_abs(&ballast),
         p1: peaks.p1.value,
         p2: peaks.p2.value,
-        p0: p.wheel_load,
+        p0: peaks.p0,
+        t_joint,
+        force: h
+            .time
+            .iter()
+            .zip(&h.values[cfn])
+            .filter(|(t, _)| **t >= t_run + p.accelerate_time)
+            .map(|(t, f)| (t - t_joint, *f))
+            .collect(),
+        wheel_settled_u2: h
+            .columns
+            .iter()
+            .position(|c| c.starts_with("U2:") && wheel_names.contains(&c[3..].to_string()))
+            .and_then(|j| {
+                h.time
+                    .iter()
+                    .rposition(|t| *t <= t_run)
+                    .map(|k| -h.values[j][k])
+            })
+            .unwrap_or(f64::NAN),
+        p1_time: peaks.p1.time - t_joint,
+        p2_time: peaks.p2.time - t_joint,
         energy_error: outcome.summary.max_energy_error,
         wall_s,
         run_dir,
@@ -266,7 +333,7 @@ fn mm(x: f64) -> String {
     format!("{:.3} mm", 1e3 * x)
 }
 
-fn write_report(dir: &Path, results: &[CaseResult]) -> Result<PathBuf, Error> {
+fn write_report(dir: &Path, results: &[CaseResult], modes: &[f64]) -> Result<PathBuf, Error> {
     let by = |label: &str| results.iter().find(|r| r.label == label);
     let study = |s: &str| -> Vec<&CaseResult> {
         let mut v: Vec<&CaseResult> = results.iter().filter(|r| r.study == s).collect();
@@ -377,6 +444,127 @@ fn write_report(dir: &Path, results: &[CaseResult]) -> Result<PathBuf, Error> {
             pass: s.rail_u2 < b.rail_u2,
         });
     }
+    let window = |r: &CaseResult| -> Vec<(f64, f64)> {
+        r.force
+            .iter()
+            .filter(|(t, _)| (-0.02..=0.06).contains(t))
+            .map(|&(t, f)| (1e3 * t, f / 1e3))
+            .collect()
+    };
+    let group = |labels: &[&str]| -> Vec<(String, Vec<(f64, f64)>)> {
+        labels
+            .iter()
+            .filter_map(|l| by(l))
+            .map(|r| (r.label.clone(), window(r)))
+            .collect()
+    };
+    for (file, title, labels) in [
+        (
+            "force_support.png",
+            "Wheel-rail force at the joint: suspended (base) and supported",
+            &["base", "supported"][..],
+        ),
+        (
+            "force_wheels.png",
+            "Wheel-rail force (all wheels) at the joint: 1, 2, 3 wheels",
+            &["base", "wheels-2", "wheels-3"][..],
+        ),
+        (
+            "force_speed.png",
+            "Wheel-rail force at the joint vs speed",
+            &["speed-60kmh", "base", "speed-160kmh", "speed-200kmh"][..],
+        ),
+    ] {
+        let series = group(labels);
+        if series.len() > 1 {
+            figures.push(plot::plot_series(
+                &dir.join(file),
+                title,
+                "time after the leading wheel reaches the joint (ms)",
+                "wheel-rail force (kN)",
+                &series,
+            )?);
+        }
+    }
+    let mut jenkins_text = String::new();
+    if let (Some(d), Some(b)) = (by("dip-1mm"), by("base")) {
+        let p = &d.params;
+        let c_h = crate::contact::hertz::zhai_constant(p.wheel_radius);
+        let delta_h = (d.p0 / c_h).powf(2.0 / 3.0);
+        let kt = d.p0 / (b.wheel_settled_u2 - delta_h);
+        let input = formula::JenkinsInput {
+            p0: d.p0,
+            two_alpha: 4.0 * std::f64::consts::PI * p.dip_depth / p.dip_wavelength,
+            v: p.speed,
+            mu: p.wheel_mass,
+            mt: 245.0,
+            kt,
+            ct: 55.5e3,
+            kh: 1.5 * c_h.powf(2.0 / 3.0) * d.p0.powf(1.0 / 3.0),
+            me: 60.0,
+        };
+        let j = formula::jenkins(&input);
+        let _ = writeln!(
+            jenkins_text,
+            "\n## Dipped joint: railfe and Jenkins\n\n\
+             Mandal's cosine dip (000 Eq. 7), depth {:.1} mm over lambda_d = {} m, deepest at \
+             the joint: total dip angle 2 alpha = 4 pi h / lambda_d = {:.2} mrad. Jenkins (000 \
+             Eq. 1) with P0 = {:.1} kN (railfe's settled force), V = {} m/s, m_u = {} kg (the \
+             wheel; the bogie rides on the soft suspension), K_H = 1.5 C_H^(2/3) P0^(1/3) = \
+             {:.3e} N/m (Zhai's C_H for R = {} m), k_t = P0 / (settled wheel deflection - \
+             Hertz approach) = {:.3e} N/m from the railfe track, and the UK constants m_t = \
+             245 kg, c_t = 55.5 kNs/m, m_e = 60 kg that REFERENCE.md lists as unverified \
+             (the thesis gives no effective track masses).\n\n\
+             | | railfe | Jenkins |\n|---|---|---|\n\
+             | P1 | {:.1} kN ({:.2} P0) at {:.2} ms | {:.1} kN ({:.2} P0) |\n\
+             | P2 | {:.1} kN ({:.2} P0) at {:.2} ms | {:.1} kN ({:.2} P0) |\n\n\
+             railfe's P1/P2 are read off the force history by `post::impact` (P1: the first \
+             high-frequency crest after the joint; P2: the highest peak of the low-passed force \
+             after it, cut-off 200 Hz). The base case (no dip, the gap alone) gives P1 = {:.1} kN \
+             and P2 = {:.1} kN.",
+            1e3 * p.dip_depth,
+            p.dip_wavelength,
+            1e3 * input.two_alpha,
+            d.p0 / 1e3,
+            p.speed,
+            p.wheel_mass,
+            input.kh,
+            p.wheel_radius,
+            kt,
+            d.p1 / 1e3,
+            d.p1 / d.p0,
+            1e3 * d.p1_time,
+            j.p1 / 1e3,
+            j.p1 / d.p0,
+            d.p2 / 1e3,
+            d.p2 / d.p0,
+            1e3 * d.p2_time,
+            j.p2 / 1e3,
+            j.p2 / d.p0,
+            b.p1 / 1e3,
+            b.p2 / 1e3
+        );
+        let markers = vec![
+            plot::Marker {
+                label: "P1".into(),
+                x: 1e3 * d.p1_time,
+                y: d.p1 / 1e3,
+            },
+            plot::Marker {
+                label: "P2".into(),
+                x: 1e3 * d.p2_time,
+                y: d.p2 / 1e3,
+            },
+        ];
+        figures.push(plot::plot_series_with_markers(
+            &dir.join("force_dip.png"),
+            "Wheel-rail force over a 1 mm dipped joint, with P1 and P2",
+            "time after the wheel reaches the joint (ms)",
+            "wheel-rail force (kN)",
+            &group(&["dip-1mm", "base"]),
+            &markers,
+        )?);
+    }
     let mut report = String::new();
     let _ = writeln!(
         report,
@@ -422,6 +610,27 @@ fn write_report(dir: &Path, results: &[CaseResult]) -> Result<PathBuf, Error> {
             r.p2 / r.p0,
             r.energy_error,
             r.wall_s
+        );
+    }
+    report.push_str(&jenkins_text);
+    if !modes.is_empty() {
+        let count = |lo: f64, hi: f64| modes.iter().filter(|f| (lo..=hi).contains(*f)).count();
+        let first: Vec<String> = modes.iter().take(12).map(|f| format!("{f:.1}")).collect();
+        let _ = writeln!(
+            report,
+            "\n## Track modes (*Frequency)\n\n\
+             The first {} natural frequencies of the track (vehicle held, sleepers bonded to the \
+             ballast) span {:.1} to {:.1} Hz; the first: {} Hz. The thesis reads its response \
+             spectra in bands: rail and sleeper dominate from 90 to 130 Hz, the ballast from 174 to \
+             300 Hz (003 section 4). railfe has {} modes in 90-130 Hz and {} in 174-300 Hz. These are \
+             modes, not response bands: the comparison is qualitative (the modes' shapes are in \
+             `runs/modes/modes_modes.pvd`).",
+            modes.len(),
+            modes.first().copied().unwrap_or(0.0),
+            modes.last().copied().unwrap_or(0.0),
+            first.join(", "),
+            count(90.0, 130.0),
+            count(174.0, 300.0)
         );
     }
     if !figures.is_empty() {

@@ -104,9 +104,15 @@ for ds in root.iter('DataSet'):
 }
 
 #[test]
-fn the_default_example_runs_and_its_frames_open_in_vtk() {
+fn the_hex_bar_example_runs_and_its_frames_open_in_vtk() {
     let dir = out_dir("cli_example");
-    let (code, stdout, stderr) = railfe(&["run", "--out", dir.to_str().unwrap(), "--quiet"]);
+    let (code, stdout, stderr) = railfe(&[
+        "run",
+        "inputs/hex_bar_impact.inp",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("hex_bar_impact.pvd"), "{stdout}");
     let frames = vtk_read(&dir.join("hex_bar_impact.pvd"));

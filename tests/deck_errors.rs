@@ -253,7 +253,7 @@ fn step_without_dynamic() {
     fails(
         &format!("{QUAD}{STEEL}*Step, name=Quiet\n*Boundary\n1, 1, 2\n*End Step\n"),
         14,
-        "step 'Quiet' has no *Dynamic, Explicit",
+        "step 'Quiet' has no procedure (*Dynamic, Explicit or *Frequency)",
     );
 }
 
@@ -631,4 +631,26 @@ fn truncated_or_damaged_decks_never_panic() {
     }
     // most damaged decks must be refused (a removed comment line is harmless)
     assert!(errors > lines.len(), "only {errors} errors");
+}
+
+#[test]
+fn frequency_step_checks() {
+    fails(
+        &format!("{}*Step\n*Frequency\n0,\n*End Step\n", contact_base()),
+        20,
+        "number of eigenvalues must be at least 1, read 0",
+    );
+    fails(
+        &format!(
+            "{}*Step\n*Frequency\n5, 100., 50.\n*End Step\n",
+            contact_base()
+        ),
+        20,
+        "maximum frequency 50 is not above the minimum 100",
+    );
+    fails(
+        &in_step("*Frequency\n5,\n"),
+        21,
+        "a step takes one procedure (*Dynamic or *Frequency)",
+    );
 }

@@ -15,23 +15,16 @@ fn out_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// The deck's first step made a `*Frequency` step for `n` modes: the decks carry a
-/// `*Dynamic` step because the reader still refuses `*Frequency` inside a step (reported to
-/// the lead; with `"FREQUENCY"` among its step keywords these decks can say `*Frequency`).
-fn frequency_step(model: &railfe::model::Model, n: usize) -> railfe::model::Step {
-    let mut step = model.steps[0].clone();
-    step.frequency = Some(railfe::model::FrequencyStep {
-        num_eigen: n,
-        min_frequency: None,
-        max_frequency: None,
-        shift: None,
-    });
-    step
-}
-
+/// Read a deck whose step (written `*Dynamic, Explicit\n, 1e-3` by the builders below) is
+/// made a `*Frequency` step for `n` modes, prepare it, extract and write its modes.
 fn run(deck: &str, n: usize, dir: &Path, job: &str) -> (Modes, Vec<PathBuf>) {
-    let model = read_str(deck, &format!("{job}.inp")).unwrap_or_else(|e| panic!("{e}"));
-    let step = frequency_step(&model, n);
+    let deck = deck.replace(
+        "*Dynamic, Explicit\n, 1e-3\n",
+        &format!("*Frequency\n{n},\n"),
+    );
+    let model = read_str(&deck, &format!("{job}.inp")).unwrap_or_else(|e| panic!("{e}"));
+    let step = model.steps[0].clone();
+    assert_eq!(step.frequency.as_ref().map(|f| f.num_eigen), Some(n));
     let engine = railfe::solver::prepare(model).unwrap_or_else(|e| panic!("{e}"));
     let modes = extract(&engine, &step).unwrap_or_else(|e| panic!("{e}"));
     let files = railfe::output::modes::write_modes(dir, job, &engine, &modes).unwrap();
@@ -166,11 +159,11 @@ fn long_beam_on_springs_winkler_modes_in_seconds() {
     s += "*Nset, nset=GROUND, generate\n";
     s += &format!("100001, {}, 1\n", 100_001 + n);
     s += &format!(
-        "*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {a}\n*Spring, elset=PADS\n{k_spring}\n*Material, name=STEEL\n*Density\n{RHO}\n*Elastic\n{E}, 0.3\n*Boundary\nGROUND, 1, 2\n1, 1, 2\n{}, 2, 2\n*Step\n*Dynamic, Explicit\n, 1e-3\n*End Step\n",
+        "*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {a}\n*Spring, elset=PADS\n{k_spring}\n*Material, name=STEEL\n*Density\n{RHO}\n*Elastic\n{E}, 0.3\n*Boundary\nGROUND, 1, 2\n1, 1, 2\n{}, 2, 2\n*Step\n*Frequency\n100,\n*End Step\n",
         n + 1
     );
     let model = read_str(&s, "winkler.inp").unwrap_or_else(|e| panic!("{e}"));
-    let step = frequency_step(&model, 100);
+    let step = model.steps[0].clone();
     let engine = railfe::solver::prepare(model).unwrap();
     let t = std::time::Instant::now();
     let modes = extract(&engine, &step).unwrap();

@@ -361,6 +361,7 @@ impl Reader {
         let step_only = matches!(
             k,
             "DYNAMIC"
+                | "FREQUENCY"
                 | "BULK VISCOSITY"
                 | "CLOAD"
                 | "DLOAD"

@@ -193,7 +193,8 @@ pub fn print_summary(summary: &Summary) -> String {
     for plot in &f.plots {
         let _ = writeln!(out, "  plot      {plot}");
     }
-    for file in &f.modes {
+    // The mode table and the collection; the frames are listed in the JSON.
+    for file in f.modes.iter().filter(|m| !m.ends_with(".vtu")) {
         let _ = writeln!(out, "  modes     {file}");
     }
     if !s.frequencies.is_empty() {

@@ -515,12 +515,31 @@ pub fn run_post(cmd: PostCommand) -> Result<String, Error> {
                     .filter(|v| v.is_finite())
                     .fold(f64::NAN, f64::max)
             };
+            // The thesis' "spatial displacement" figure: the envelope along the track.
+            let png = dir.join(format!("envelope-{set}.png"));
+            let series = |f: fn(&super::envelope::EnvelopePoint) -> f64, scale: f64| {
+                points
+                    .iter()
+                    .map(|p| (p.x, scale * f(p)))
+                    .collect::<Vec<_>>()
+            };
+            super::plot::plot_series(
+                &png,
+                &format!("Largest vertical displacement and acceleration along x: {set}"),
+                "x (m)",
+                "max |U2| (mm), max |A2| (m/s2)",
+                &[
+                    ("max |U2| (mm)".to_string(), series(|p| p.max_abs_u2, 1e3)),
+                    ("max |A2| (m/s2)".to_string(), series(|p| p.max_abs_a2, 1.0)),
+                ],
+            )?;
             Ok(format!(
-                "{set}: {} nodes, max |U2| = {:.6e} m, max |A2| = {:.6e} m/s2\nwrote {}",
+                "{set}: {} nodes, max |U2| = {:.6e} m, max |A2| = {:.6e} m/s2\nwrote {}\nwrote {}",
                 points.len(),
                 max(|p| p.max_abs_u2),
                 max(|p| p.max_abs_a2),
-                path.display()
+                path.display(),
+                png.display()
             ))
         }
         PostCommand::Plot {
@@ -678,7 +697,7 @@ mod tests {
 
 /// The lines `railfe run` prints after the summary of a wheel-over-joint run: P1 and P2 of
 /// each wheel-rail contact force column (`CFN:*WHEEL*`, searched from `start`, the start of
-/// the running step) and the peak of the joint bar's von Mises history
+/// the running step, relative to the median force of that step) and the peak of the joint bar's von Mises history
 /// (`MISES:max(JOINTBAR)`). `None` when the history has neither.
 pub fn impact_summary(dir: &std::path::Path, start: f64) -> Option<String> {
     let history = History::read(&dir.join("history.csv")).ok()?;
@@ -687,8 +706,22 @@ pub fn impact_summary(dir: &std::path::Path, start: f64) -> Option<String> {
         if !(name.starts_with("CFN:") && name.to_ascii_uppercase().contains("WHEEL")) {
             continue;
         }
+        // The static load: the median force of the running step (the record before it holds
+        // the load ramp).
+        let mut running: Vec<f64> = history
+            .time
+            .iter()
+            .zip(&history.values[c])
+            .filter(|(t, _)| **t >= start)
+            .map(|(_, f)| *f)
+            .collect();
+        if running.is_empty() {
+            continue;
+        }
+        running.sort_by(f64::total_cmp);
         let opts = ImpactOptions {
             start: Some(start),
+            static_load: Some(running[running.len() / 2]),
             ..Default::default()
         };
         if let Ok(p) = impact_peaks(&history.time, &history.values[c], &opts) {
