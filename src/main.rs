@@ -90,6 +90,9 @@ enum ValidateCommand {
         /// Only the cases whose label contains this text (with the base case).
         #[arg(long)]
         only: Option<String>,
+        /// Reuse the runs already in DIR/runs and only rewrite the report.
+        #[arg(long)]
+        reuse: bool,
         #[arg(long, default_value_t = default_threads())]
         threads: usize,
     },
@@ -147,8 +150,18 @@ fn main() -> ExitCode {
         }) => mesh_jointed_rail_2d(params.as_deref(), &out, print_defaults),
         Command::Post(cmd) => print_result(railfe::post::cli::run_post(cmd)),
         Command::Formula(cmd) => print_result(railfe::post::cli::run_formula(cmd)),
-        Command::Validate(ValidateCommand::JointedRail2d { dir, only, threads }) => {
-            let opts = railfe::validate::ValidateOptions { dir, threads, only };
+        Command::Validate(ValidateCommand::JointedRail2d {
+            dir,
+            only,
+            threads,
+            reuse,
+        }) => {
+            let opts = railfe::validate::ValidateOptions {
+                dir,
+                threads,
+                only,
+                reuse,
+            };
             match railfe::validate::jointed_rail_2d(&opts) {
                 Ok(path) => {
                     println!("report     {}", path.display());

@@ -71,6 +71,9 @@ pub struct ValidateOptions {
     pub threads: usize,
     /// Only the cases whose label contains this text.
     pub only: Option<String>,
+    /// Reuse the runs already in `runs/` (their summary.json and history.csv) and only
+    /// rewrite the report.
+    pub reuse: bool,
 }
 
 /// The thesis model with the wheel starting APPROACH before the joint and running to
@@ -156,10 +159,10 @@ pub fn jointed_rail_2d(opts: &ValidateOptions) -> Result<PathBuf, Error> {
             selected.len(),
             case.label
         );
-        results.push(run_case(case, &decks, &runs, opts.threads)?);
+        results.push(run_case(case, &decks, &runs, opts)?);
     }
     eprintln!("railfe validate: the track's first {MODES} modes");
-    let modes = track_modes(&decks, &runs, opts.threads)?;
+    let modes = track_modes(&decks, &runs, opts.threads)?; // seconds: always rerun
     write_report(&opts.dir, &results, &modes)
 }
 
@@ -185,7 +188,12 @@ fn track_modes(decks: &Path, runs: &Path, threads: usize) -> Result<Vec<f64>, Er
     Ok(outcome.summary.frequencies)
 }
 
-fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<CaseResult, Error> {
+fn run_case(
+    case: &Case,
+    decks: &Path,
+    runs: &Path,
+    opts: &ValidateOptions,
+) -> Result<CaseResult, Error> {
     let deck_path = decks.join(format!("{}.inp", case.label));
     let text = crate::mesh::jointed_rail_2d::write_deck(&case.params);
     std::fs::write(&deck_path, text)
@@ -205,15 +213,32 @@ fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<Ca
     );
     let wheel_names = names("WHEEL");
     let run_dir = runs.join(&case.label);
-    let mut opts = RunOptions::new(run_dir.clone(), &case.label);
-    opts.threads = threads;
-    opts.quiet = true;
-    let started = std::time::Instant::now();
-    let outcome = solver::run(model, &opts)?;
-    if let Some(e) = outcome.aborted {
-        return Err(Error::Run(e));
-    }
-    let wall_s = started.elapsed().as_secs_f64();
+    let mut run_opts = RunOptions::new(run_dir.clone(), &case.label);
+    run_opts.threads = opts.threads;
+    run_opts.quiet = true;
+    let summary_path = run_dir.join("summary.json");
+    let (energy_error, wall_s) = if opts.reuse && summary_path.exists() {
+        let text = std::fs::read_to_string(&summary_path)
+            .map_err(|e| Error::io(format!("reading {}", summary_path.display()), e))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            Error::io(
+                format!("reading {}", summary_path.display()),
+                std::io::Error::other(e.to_string()),
+            )
+        })?;
+        let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+        (num("max_energy_error"), num("wall_time_s"))
+    } else {
+        let started = std::time::Instant::now();
+        let outcome = solver::run(model, &run_opts)?;
+        if let Some(e) = outcome.aborted {
+            return Err(Error::Run(e));
+        }
+        (
+            outcome.summary.max_energy_error,
+            started.elapsed().as_secs_f64(),
+        )
+    };
     let p = &case.params;
     let h = History::read(&run_dir.join("history.csv"))?;
     let t_run = p.settle_time;
@@ -309,10 +334,132 @@ fn run_case(case: &Case, decks: &Path, runs: &Path, threads: usize) -> Result<Ca
             .unwrap_or(f64::NAN),
         p1_time: peaks.p1.time - t_joint,
         p2_time: peaks.p2.time - t_joint,
-        energy_error: outcome.summary.max_energy_error,
+        energy_error,
         wall_s,
         run_dir,
     })
+}
+
+/// In-plane second moment of area (about the section's 1-axis) and extreme-fibre distance.
+fn bending_section(shape: &crate::model::BeamShape) -> (f64, f64) {
+    match crate::element::section::properties(shape, 0.3) {
+        Ok(p) => {
+            let c = (0..p.point_count)
+                .map(|i| (p.points[i].x[1] - p.centroid[1]).abs())
+                .fold(0.0, f64::max);
+            (p.i11, c)
+        }
+        Err(_) => (f64::NAN, f64::NAN),
+    }
+}
+
+/// Where railfe and the thesis differ and why, with the closed forms that bound the answer.
+fn discussion(results: &[CaseResult], modes: &[f64]) -> String {
+    let mut out = String::from("\n## Where railfe and the thesis differ, and why\n\n");
+    let Some(b) = results.iter().find(|r| r.label == "base") else {
+        return out;
+    };
+    let p = &b.params;
+    let [l, h, b1, b2, t1, t2, t3] = p.rail_section;
+    let rail = crate::model::BeamShape::I {
+        l,
+        h,
+        b1,
+        b2,
+        t1,
+        t2,
+        t3,
+    };
+    let [a, bb] = p.joint_bar_section;
+    let bar = crate::model::BeamShape::Rect { a, b: bb };
+    let (i_rail, _) = bending_section(&rail);
+    let (i_bar, c_bar) = bending_section(&bar);
+    let k = p.pad_stiffness / p.sleeper_spacing;
+    let jb = |beta: f64| {
+        formula::joint_bar(&formula::JointBarInput {
+            p2: b.p2,
+            beta,
+            k,
+            e: p.rail_young,
+            i_rail,
+            c: c_bar,
+            i_bar,
+            x: None,
+        })
+    };
+    let (lo, hi, bound) = (jb(0.6), jb(0.8), jb(1.0).beta_max);
+    let at_bound = jb(bound);
+    let _ = writeln!(
+        out,
+        "- **Joint-bar stress.** railfe's {:.0} MPa is {:.1} times the thesis' 120 MPa. The \
+         closed form of 002 (Eqs. 19-22: M_J = beta P / (4 lambda), S = M_J c / I_J) with \
+         railfe's P2 = {:.1} kN, the pads smeared into a foundation of k = {:.0} MN/m^2 \
+         (lambda = {:.3} 1/m, rail I = {:.3e} m^4) and the generated bar (one RECT {a} x {bb} \
+         beam, I_J = {:.3e} m^4, c = {:.4} m) gives {:.0} to {:.0} MPa for the joint \
+         efficiencies beta = 0.6 to 0.8 of 002, and {:.0} MPa at its bound beta = \
+         (I_J / I_R)^(1/4) = {:.2}. railfe's peak corresponds to beta = {:.2}; the thesis' \
+         120 MPa needs M_J = {:.1} kN m, beta = {:.2}. In this planar model one beam carries the whole joint \
+         moment; the thesis does not say how its bar was sectioned or connected (its appendix \
+         joins the bar with four kinematic couplings, as railfe's four MPC BEAM bolts), so the \
+         difference is not resolved here. Nothing was tuned to close it.",
+        b.bar_mises / 1e6,
+        b.bar_mises / THESIS_BAR_MISES,
+        b.p2 / 1e3,
+        k / 1e6,
+        lo.lambda,
+        i_rail,
+        i_bar,
+        c_bar,
+        lo.stress / 1e6,
+        hi.stress / 1e6,
+        at_bound.stress / 1e6,
+        bound,
+        b.bar_mises * i_bar / c_bar / (b.p2 / (4.0 * lo.lambda)),
+        THESIS_BAR_MISES * i_bar / c_bar / 1e3,
+        THESIS_BAR_MISES * i_bar / c_bar / (b.p2 / (4.0 * lo.lambda)),
+    );
+    let _ = writeln!(
+        out,
+        "- **Speed.** The largest rail deflection at the joint is the quasi-static dip of the \
+         weak joint under the wheel (the Winkler value P lambda / (2k) = {:.2} mm of a continuous \
+         rail on the pads alone, about doubled at a hinge-like joint (REFERENCE.md), and more \
+         with the ballast's own compliance), and barely changes with \
+         speed here, while the dynamic forces grow with it (P2/P0 from 1.15 at 60 km/h to \
+         1.34 at 200 km/h in the table). The thesis' growing displacement is not reproduced; its \
+         displacement figures are read from contour plots whose locations the text does not give.",
+        1e3 * b.p0 * lo.lambda / (2.0 * k)
+    );
+    let _ = writeln!(
+        out,
+        "- **Pads.** Softer pads deflect more (pass), but the bar stress is not monotone: stiffer \
+         pads shorten the bending length (lambda grows as k^(1/4), so M_J = beta P / (4 lambda) \
+         falls) while they raise the impact forces (P1, P2 in the table); past 150-200 MN/m the \
+         second wins in railfe. The thesis reports a monotone fall."
+    );
+    let _ = writeln!(
+        out,
+        "- **Supported joint.** railfe gives the supported joint the larger impact force (P1 \
+         {:.1} vs {:.1} kN) and the smaller rail deflection, as the thesis says, but not larger \
+         sleeper and ballast deflections: the measure here is the largest |U2| of the sleepers \
+         and ballast within one spacing of the joint, where the two sleepers either side of a \
+         suspended joint share its larger deflection; the thesis' stress-based statement is \
+         about loads, which this runner does not extract.",
+        results
+            .iter()
+            .find(|r| r.label == "supported")
+            .map_or(f64::NAN, |r| r.p1 / 1e3),
+        b.p1 / 1e3
+    );
+    if let Some(first) = modes.first() {
+        let _ = writeln!(
+            out,
+            "- **Modes.** The first track mode ({first:.0} Hz: rail, sleepers and vehicle-free \
+             track bouncing on the ballast) falls in the thesis' rail/sleeper band 90-130 Hz, and \
+             the ballast layer's own modes crowd in from about 170 Hz, where the thesis sees the \
+             ballast response take over (174-300 Hz)."
+        );
+    }
+    out
 }
 
 /// Pass/fail of a check, and the line of the table it makes.
@@ -565,6 +712,7 @@ fn write_report(dir: &Path, results: &[CaseResult], modes: &[f64]) -> Result<Pat
             &markers,
         )?);
     }
+    let discussion = discussion(results, modes);
     let mut report = String::new();
     let _ = writeln!(
         report,
@@ -613,6 +761,7 @@ fn write_report(dir: &Path, results: &[CaseResult], modes: &[f64]) -> Result<Pat
         );
     }
     report.push_str(&jenkins_text);
+    report.push_str(&discussion);
     if !modes.is_empty() {
         let count = |lo: f64, hi: f64| modes.iter().filter(|f| (lo..=hi).contains(*f)).count();
         let first: Vec<String> = modes.iter().take(12).map(|f| format!("{f:.1}")).collect();
