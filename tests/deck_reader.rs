@@ -383,7 +383,7 @@ fn source_deck_keyword_lines_read() {
     assert_eq!(s.field_outputs[1].interval, OutputInterval::Frequency(1));
     assert_eq!(s.field_outputs[1].element[0].variables, vec!["PEEQ", "S"]);
     assert_eq!(s.history_outputs.len(), 2);
-    assert_eq!(s.history_outputs[1].energy.len(), 8);
+    assert_eq!(s.history_outputs[1].energy.len(), 9);
     // nlgeom=YES and *Restart are accepted with a warning each, naming the line, and the
     // sleeper-ballast friction 30 with a warning that it is unusual
     assert_eq!(m.warnings.len(), 3, "{:?}", m.warnings);

@@ -572,6 +572,62 @@ fn file_safe(name: &str) -> String {
         .collect()
 }
 
+/// The lines `railfe run` prints after the summary of a wheel-over-joint run: P1 and P2 of
+/// each wheel-rail contact force column (`CFN:*WHEEL*`, searched from `start`, the start of
+/// the running step, relative to the median force of that step) and the peak of the joint bar's von Mises history
+/// (`MISES:max(JOINTBAR)`). `None` when the history has neither.
+pub fn impact_summary(dir: &std::path::Path, start: f64) -> Option<String> {
+    let history = History::read(&dir.join("history.csv")).ok()?;
+    let mut lines = Vec::new();
+    for (c, name) in history.columns.iter().enumerate() {
+        if !(name.starts_with("CFN:") && name.to_ascii_uppercase().contains("WHEEL")) {
+            continue;
+        }
+        // The static load: the median force of the running step (the record before it holds
+        // the load ramp).
+        let mut running: Vec<f64> = history
+            .time
+            .iter()
+            .zip(&history.values[c])
+            .filter(|(t, _)| **t >= start)
+            .map(|(_, f)| *f)
+            .collect();
+        if running.is_empty() {
+            continue;
+        }
+        running.sort_by(f64::total_cmp);
+        let opts = ImpactOptions {
+            start: Some(start),
+            static_load: Some(running[running.len() / 2]),
+            ..Default::default()
+        };
+        if let Ok(p) = impact_peaks(&history.time, &history.values[c], &opts) {
+            lines.push(format!(
+                "  impact    {name}: P0 = {:.1} kN, P1 = {:.1} kN at {:.4} s ({:.2} P0), P2 = {:.1} kN at {:.4} s ({:.2} P0)",
+                p.p0 / 1e3,
+                p.p1.value / 1e3,
+                p.p1.time,
+                p.p1.factor,
+                p.p2.value / 1e3,
+                p.p2.time,
+                p.p2.factor
+            ));
+        }
+    }
+    if let Ok(s) = history.column("MISES:max(JOINTBAR)") {
+        let (i, peak) = s
+            .iter()
+            .enumerate()
+            .fold((0, f64::MIN), |m, (i, &v)| if v > m.1 { (i, v) } else { m });
+        lines.push(format!(
+            "  joint bar von Mises peak {:.1} MPa at {:.4} s",
+            peak / 1e6,
+            history.time[i]
+        ));
+    }
+    (!lines.is_empty()).then(|| lines.join("\n"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -693,60 +749,4 @@ mod tests {
         let r = formula("british-rail --p0 100e3 --two-alpha 0.02 --v 27.78 --kt 150e6 --mu 1000");
         assert!((value(&r, "P1") - 315_183.0).abs() < 1.0);
     }
-}
-
-/// The lines `railfe run` prints after the summary of a wheel-over-joint run: P1 and P2 of
-/// each wheel-rail contact force column (`CFN:*WHEEL*`, searched from `start`, the start of
-/// the running step, relative to the median force of that step) and the peak of the joint bar's von Mises history
-/// (`MISES:max(JOINTBAR)`). `None` when the history has neither.
-pub fn impact_summary(dir: &std::path::Path, start: f64) -> Option<String> {
-    let history = History::read(&dir.join("history.csv")).ok()?;
-    let mut lines = Vec::new();
-    for (c, name) in history.columns.iter().enumerate() {
-        if !(name.starts_with("CFN:") && name.to_ascii_uppercase().contains("WHEEL")) {
-            continue;
-        }
-        // The static load: the median force of the running step (the record before it holds
-        // the load ramp).
-        let mut running: Vec<f64> = history
-            .time
-            .iter()
-            .zip(&history.values[c])
-            .filter(|(t, _)| **t >= start)
-            .map(|(_, f)| *f)
-            .collect();
-        if running.is_empty() {
-            continue;
-        }
-        running.sort_by(f64::total_cmp);
-        let opts = ImpactOptions {
-            start: Some(start),
-            static_load: Some(running[running.len() / 2]),
-            ..Default::default()
-        };
-        if let Ok(p) = impact_peaks(&history.time, &history.values[c], &opts) {
-            lines.push(format!(
-                "  impact    {name}: P0 = {:.1} kN, P1 = {:.1} kN at {:.4} s ({:.2} P0), P2 = {:.1} kN at {:.4} s ({:.2} P0)",
-                p.p0 / 1e3,
-                p.p1.value / 1e3,
-                p.p1.time,
-                p.p1.factor,
-                p.p2.value / 1e3,
-                p.p2.time,
-                p.p2.factor
-            ));
-        }
-    }
-    if let Ok(s) = history.column("MISES:max(JOINTBAR)") {
-        let (i, peak) = s
-            .iter()
-            .enumerate()
-            .fold((0, f64::MIN), |m, (i, &v)| if v > m.1 { (i, v) } else { m });
-        lines.push(format!(
-            "  joint bar von Mises peak {:.1} MPa at {:.4} s",
-            peak / 1e6,
-            history.time[i]
-        ));
-    }
-    (!lines.is_empty()).then(|| lines.join("\n"))
 }
