@@ -151,8 +151,15 @@ pub fn print_summary(summary: &Summary) -> String {
         let _ = writeln!(out, "  ABORTED   {reason}");
     }
     if !s.history.is_empty() {
-        let width = s
-            .history
+        // Forces and stresses first: they are what a joint study looks at.
+        let key = |c: &&ColumnStats| {
+            !["CFN", "CFS", "CPRESS", "MISES"]
+                .iter()
+                .any(|k| c.name.starts_with(k))
+        };
+        let mut shown: Vec<&ColumnStats> = s.history.iter().collect();
+        shown.sort_by_key(key);
+        let width = shown
             .iter()
             .take(PRINTED_COLUMNS)
             .map(|c| c.name.len())
@@ -163,7 +170,7 @@ pub fn print_summary(summary: &Summary) -> String {
             "  peaks     {:<width$}  {:>11} {:>11}  {:>11} {:>11}",
             "history", "max", "at t", "min", "at t"
         );
-        for c in s.history.iter().take(PRINTED_COLUMNS) {
+        for c in shown.iter().take(PRINTED_COLUMNS) {
             let _ = writeln!(
                 out,
                 "            {:<width$}  {:>11.4e} {:>11.4e}  {:>11.4e} {:>11.4e}",
