@@ -52,25 +52,28 @@ pub fn cosine_dip_slope(x: f64, depth: f64, wavelength: f64, start: f64) -> f64 
     }
 }
 
-/// d/dx of [`table_profile`]: the slope of the segment holding x (0 outside the table).
+/// The table segment holding x: its two points, or None outside the table (or for a
+/// single point, which `table_profile` treats as a constant).
 #[inline]
-pub fn table_slope(points: &[(f64, f64)], x: f64) -> f64 {
-    let (Some(first), Some(last)) = (points.first(), points.last()) else {
-        return 0.0;
-    };
+fn table_segment(points: &[(f64, f64)], x: f64) -> Option<((f64, f64), (f64, f64))> {
+    let (first, last) = (points.first()?, points.last()?);
     if points.len() < 2 || x < first.0 || x > last.0 {
-        return 0.0;
+        return None;
     }
     let i = points
         .windows(2)
         .position(|w| x <= w[1].0)
         .unwrap_or(points.len() - 2);
-    let (x0, y0) = points[i];
-    let (x1, y1) = points[i + 1];
-    if x1 <= x0 {
-        return 0.0;
+    Some((points[i], points[i + 1]))
+}
+
+/// d/dx of [`table_profile`]: the slope of the segment holding x (0 outside the table).
+#[inline]
+pub fn table_slope(points: &[(f64, f64)], x: f64) -> f64 {
+    match table_segment(points, x) {
+        Some(((x0, y0), (x1, y1))) if x1 > x0 => (y1 - y0) / (x1 - x0),
+        _ => 0.0,
     }
-    (y1 - y0) / (x1 - x0)
 }
 
 /// A measured profile: (x, elevation) points with x increasing, elevation in the sign of
@@ -78,26 +81,14 @@ pub fn table_slope(points: &[(f64, f64)], x: f64) -> f64 {
 /// (the Model's convention), so a table should start and end at zero to avoid a step.
 #[inline]
 pub fn table_profile(points: &[(f64, f64)], x: f64) -> f64 {
-    let (first, last) = match (points.first(), points.last()) {
-        (Some(f), Some(l)) => (f, l),
-        _ => return 0.0,
-    };
-    if x < first.0 || x > last.0 {
-        return 0.0;
+    if let [(x0, y0)] = points {
+        return if x == *x0 { *y0 } else { 0.0 };
     }
-    if points.len() == 1 {
-        return first.1;
+    match table_segment(points, x) {
+        Some(((x0, y0), (x1, y1))) if x1 > x0 => y0 + (y1 - y0) * (x - x0) / (x1 - x0),
+        Some((_, (_, y1))) => y1,
+        None => 0.0,
     }
-    let i = points
-        .windows(2)
-        .position(|w| x <= w[1].0)
-        .unwrap_or(points.len() - 2);
-    let (x0, y0) = points[i];
-    let (x1, y1) = points[i + 1];
-    if x1 <= x0 {
-        return y1;
-    }
-    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
 }
 
 #[cfg(test)]

@@ -990,33 +990,30 @@ fn tabular_energy(points: &[(f64, f64)], overclosure: f64) -> f64 {
 }
 
 impl Pair {
+    /// The irregularity's elevation at x (negative below the nominal rail top).
     fn profile(&self, x: f64) -> f64 {
-        self.profiles
-            .iter()
-            .map(|p| match p {
-                IrregularityProfile::CosineDip {
-                    depth,
-                    wavelength,
-                    start,
-                } => irregularity::cosine_dip(x, *depth, *wavelength, *start),
-                IrregularityProfile::Table(t) => irregularity::table_profile(t, x),
-            })
-            .sum()
+        self.profile_with_slope(x).0
     }
 
-    /// d profile / dx at x.
-    fn profile_slope(&self, x: f64) -> f64 {
-        self.profiles
-            .iter()
-            .map(|p| match p {
+    /// The irregularity's elevation and its slope d/dx at x, summed over the profiles.
+    fn profile_with_slope(&self, x: f64) -> (f64, f64) {
+        self.profiles.iter().fold((0.0, 0.0), |(v, s), p| {
+            let (pv, ps) = match p {
                 IrregularityProfile::CosineDip {
                     depth,
                     wavelength,
                     start,
-                } => irregularity::cosine_dip_slope(x, *depth, *wavelength, *start),
-                IrregularityProfile::Table(t) => irregularity::table_slope(t, x),
-            })
-            .sum()
+                } => (
+                    irregularity::cosine_dip(x, *depth, *wavelength, *start),
+                    irregularity::cosine_dip_slope(x, *depth, *wavelength, *start),
+                ),
+                IrregularityProfile::Table(t) => (
+                    irregularity::table_profile(t, x),
+                    irregularity::table_slope(t, x),
+                ),
+            };
+            (v + pv, s + ps)
+        })
     }
 
     /// Current corner positions of facet `i` (beam facets moved to their fibre) and the
@@ -1568,7 +1565,8 @@ impl Pair {
             return energy;
         };
         // Effective penetration: a rail dip (negative profile) reduces it.
-        let delta = w.radius - d + self.profile(q[0]);
+        let (elevation, slope) = self.profile_with_slope(q[0]);
+        let delta = w.radius - d + elevation;
         self.delta = delta;
         let f = &self.facets[facet];
         let (normal_force, stored, k_t) = match &self.law {
@@ -1631,7 +1629,6 @@ impl Pair {
         // profile' per unit of wheel travel along the rail tangent t, so the force
         // -dE/dc on the wheel is F (n - profile' t) (a downhill slope pushes the wheel on).
         let tangent = [n[1], -n[0], 0.0];
-        let slope = self.profile_slope(q[0]);
         let fnv = [
             normal_force * (n[0] - slope * tangent[0]),
             normal_force * (n[1] - slope * tangent[1]),
