@@ -13,8 +13,9 @@
 use crate::error::Error;
 use crate::mesh::jointed_rail_2d::{JointSupport, JointedRail2dParams};
 use crate::post::formula;
+use crate::post::history::History;
 use crate::post::impact::{impact_peaks, ImpactOptions};
-use crate::post::plot::{self, History};
+use crate::post::plot;
 use crate::solver::{self, RunOptions};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

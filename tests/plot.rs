@@ -297,7 +297,7 @@ fn run_figures_of_100k_rows_timing() {
     write_history(&dir.join("history.csv"), 100_000);
     write_energy(&dir.join("energy.csv"), 100_000);
     let start = std::time::Instant::now();
-    let history = plot::History::read(&dir.join("history.csv")).unwrap();
+    let history = railfe::post::history::History::read(&dir.join("history.csv")).unwrap();
     let read = start.elapsed();
     assert_eq!(history.time.len(), 100_000);
     let start = std::time::Instant::now();

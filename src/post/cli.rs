@@ -2,8 +2,9 @@
 //! subcommands, and runners that return the text to print.
 
 use super::formula::{self, JenkinsInput, JointBarInput};
+use super::history::History;
 use super::impact::{impact_peaks, ImpactOptions};
-use super::spectrum::{self, History, SignalError, Window};
+use super::spectrum::{self, SignalError, Window};
 use crate::error::Error;
 use serde_json::json;
 use std::path::PathBuf;

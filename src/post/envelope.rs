@@ -6,7 +6,8 @@
 //! written when the deck asks `*Node Output, nset=NAME` for U2 and A2) and the deck named in
 //! its `summary.json`, read again for the set's members and their coordinates.
 
-use super::spectrum::{History, SignalError};
+use super::history::History;
+use super::spectrum::SignalError;
 use crate::error::Error;
 use crate::model::Model;
 use std::path::{Path, PathBuf};

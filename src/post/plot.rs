@@ -15,8 +15,8 @@
 //! columns and `U2` all vertical displacements. Columns measuring the same quantity share a
 //! panel; different quantities (a force and a stress) get one panel each, stacked vertically.
 
-use crate::error::{DeckError, Error};
-use crate::model::Origin;
+use super::history::History;
+use crate::error::Error;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -58,116 +58,6 @@ pub struct Marker {
     pub label: String,
     pub x: f64,
     pub y: f64,
-}
-
-/// A history CSV read back (`time,<col1>,...`, see `output::history`), column by column.
-#[derive(Clone, Debug, PartialEq)]
-pub struct History {
-    pub path: PathBuf,
-    /// Column names without `time`.
-    pub columns: Vec<String>,
-    pub time: Vec<f64>,
-    /// `values[c][row]` for column `columns[c]`.
-    pub values: Vec<Vec<f64>>,
-}
-
-impl History {
-    pub fn read(path: &Path) -> Result<History, Error> {
-        let file = std::fs::File::open(path)
-            .map_err(|e| Error::io(format!("reading {}", path.display()), e))?;
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .from_reader(std::io::BufReader::new(file));
-        let csv_error = |line: usize, e: csv::Error| csv_error(path, line, e.to_string());
-        let header = reader.headers().map_err(|e| csv_error(1, e))?.clone();
-        if header.get(0) != Some("time") {
-            return Err(csv_error_msg(path, 1, "the first column must be `time`"));
-        }
-        let columns: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
-        let mut time = Vec::new();
-        let mut values = vec![Vec::new(); columns.len()];
-        let mut record = csv::ByteRecord::new();
-        let mut line = 1;
-        loop {
-            line += 1;
-            match reader.read_byte_record(&mut record) {
-                Ok(false) => break,
-                Ok(true) => {}
-                Err(e) => return Err(csv_error(line, e)),
-            }
-            let mut fields = record.iter().map(parse_value);
-            time.push(fields.next().flatten().ok_or_else(|| bad_row(path, line))?);
-            for column in &mut values {
-                column.push(fields.next().flatten().ok_or_else(|| bad_row(path, line))?);
-            }
-        }
-        Ok(History {
-            path: path.to_path_buf(),
-            columns,
-            time,
-            values,
-        })
-    }
-
-    /// Indices of the columns `specs` select: an exact name, else every column starting with
-    /// it. Order follows `specs`, then the file; a column is selected once.
-    pub fn select(&self, specs: &[String]) -> Result<Vec<usize>, Error> {
-        let mut selected = Vec::new();
-        for spec in specs {
-            let exact = self.columns.iter().position(|c| c == spec);
-            let matches: Vec<usize> = match exact {
-                Some(i) => vec![i],
-                None => (0..self.columns.len())
-                    .filter(|&i| self.columns[i].starts_with(spec.as_str()))
-                    .collect(),
-            };
-            if matches.is_empty() {
-                return Err(csv_error_msg(
-                    &self.path,
-                    1,
-                    format!(
-                        "no column `{spec}` (nor one starting with it); available columns: {}",
-                        self.columns.join(", ")
-                    ),
-                ));
-            }
-            for i in matches {
-                if !selected.contains(&i) {
-                    selected.push(i);
-                }
-            }
-        }
-        Ok(selected)
-    }
-
-    /// The (time, value) pairs of column `c`.
-    pub fn points(&self, c: usize) -> Vec<(f64, f64)> {
-        self.time
-            .iter()
-            .copied()
-            .zip(self.values[c].iter().copied())
-            .collect()
-    }
-}
-
-fn parse_value(field: &[u8]) -> Option<f64> {
-    std::str::from_utf8(field).ok()?.trim().parse().ok()
-}
-
-fn csv_error_msg(path: &Path, line: usize, message: impl Into<String>) -> Error {
-    let origin = Origin {
-        file: path.display().to_string(),
-        line,
-    };
-    DeckError::new(origin, None, message).into()
-}
-
-fn csv_error(path: &Path, line: usize, message: String) -> Error {
-    csv_error_msg(path, line, message)
-}
-
-fn bad_row(path: &Path, line: usize) -> Error {
-    csv_error_msg(path, line, "expected a number in every field")
 }
 
 /// What a history column measures, read from its variable key (the name before `:`).

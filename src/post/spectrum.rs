@@ -29,61 +29,6 @@ impl From<SignalError> for Error {
     }
 }
 
-/// A history CSV read back: column names (without `time`) and the values column by column.
-#[derive(Clone, Debug, PartialEq)]
-pub struct History {
-    pub columns: Vec<String>,
-    pub time: Vec<f64>,
-    /// `values[c][row]` is column `columns[c]` at `time[row]`.
-    pub values: Vec<Vec<f64>>,
-}
-
-impl History {
-    /// Read a file written by `output::history::CsvSeries` (header `time,<columns...>`).
-    pub fn read(path: &Path) -> Result<History, Error> {
-        let context = || format!("reading {}", path.display());
-        let mut reader = csv::Reader::from_path(path)
-            .map_err(|e| Error::io(context(), std::io::Error::other(e)))?;
-        let header = reader
-            .headers()
-            .map_err(|e| Error::io(context(), std::io::Error::other(e)))?
-            .clone();
-        if header.get(0) != Some("time") {
-            let message = format!("first column is not `time` in {}", path.display());
-            return Err(SignalError(message).into());
-        }
-        let columns: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
-        let mut time = Vec::new();
-        let mut values = vec![Vec::new(); columns.len()];
-        for (row, record) in reader.records().enumerate() {
-            let record = record.map_err(|e| Error::io(context(), std::io::Error::other(e)))?;
-            let mut fields = record.iter().map(|v| v.trim().parse::<f64>());
-            let line = row + 2;
-            let bad = || SignalError(format!("{}: line {line}: not a number", path.display()));
-            time.push(fields.next().ok_or_else(bad)?.map_err(|_| bad())?);
-            for column in &mut values {
-                column.push(fields.next().ok_or_else(bad)?.map_err(|_| bad())?);
-            }
-        }
-        Ok(History {
-            columns,
-            time,
-            values,
-        })
-    }
-
-    /// The values of the column named exactly `name`.
-    pub fn column(&self, name: &str) -> Result<&[f64], SignalError> {
-        match self.columns.iter().position(|c| c == name) {
-            Some(i) => Ok(&self.values[i]),
-            None => Err(SignalError(format!(
-                "no column `{name}` in the history (columns: {})",
-                self.columns.join(", ")
-            ))),
-        }
-    }
-}
-
 /// Check that `t` and `y` describe a usable time series: same length, at least `min` samples,
 /// finite values, strictly increasing time.
 pub fn check_series(t: &[f64], y: &[f64], min: usize) -> Result<(), SignalError> {
@@ -385,25 +330,5 @@ mod tests {
             Window::Hann
         )
         .is_err());
-    }
-
-    #[test]
-    fn history_csv_round_trip() {
-        let dir = std::env::temp_dir().join(format!("railfe-post-history-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("history.csv");
-        let columns = vec!["U2:N1".to_string(), "CFN:WHEEL,RAIL".to_string()];
-        let mut series = crate::output::history::CsvSeries::create(&path, columns.clone()).unwrap();
-        series.write_row(0.0, &[1.5e-3, -2.0]).unwrap();
-        series.write_row(1e-4, &[f64::NAN, 3.25e5]).unwrap();
-        series.flush().unwrap();
-        drop(series);
-        let h = History::read(&path).unwrap();
-        assert_eq!(h.columns, columns);
-        assert_eq!(h.time, vec![0.0, 1e-4]);
-        assert_eq!(h.column("CFN:WHEEL,RAIL").unwrap(), &[-2.0, 3.25e5]);
-        assert!(h.column("U2:N1").unwrap()[1].is_nan());
-        assert!(h.column("nope").is_err());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -46,7 +46,7 @@
 use super::Engine;
 use crate::element::{beam, connector, hex8, quad4};
 use crate::error::{DeckError, Error};
-use crate::model::{ElementType, Model, PressureOverclosure, Step, SurfaceKind};
+use crate::model::{Model, PressureOverclosure, Step, SurfaceKind};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::Solve;
 use faer::matrix_free::eigen::{
@@ -752,17 +752,7 @@ fn master_facets(model: &Model, surface: &crate::model::Surface) -> Vec<Vec<usiz
     };
     faces
         .iter()
-        .filter_map(|&(e, face)| {
-            let el = &model.elements[e];
-            let local: Vec<usize> = match el.etype {
-                ElementType::C3D8R | ElementType::C3D8 => hex8::face_nodes(face)?.to_vec(),
-                ElementType::CPS4R => quad4::edge_nodes(face)?.to_vec(),
-                ElementType::R3D4 => vec![0, 1, 2, 3],
-                ElementType::R2D2 | ElementType::B21 | ElementType::B31 => vec![0, 1],
-                _ => return None,
-            };
-            Some(local.into_iter().map(|i| el.nodes[i]).collect())
-        })
+        .filter_map(|&(e, face)| super::tie::facet_nodes(model, e, face))
         .collect()
 }
 
