@@ -21,7 +21,7 @@ use common::*;
 use railfe::contact::hertz;
 use railfe::contact::rail_surface::{RailTopGrid, SurfaceScheme};
 use railfe::contact::wheel_rail_3d::{
-    evaluate, RailProfile, Tread, Wheel, WheelPose, WheelRailLaw, WheelRailState,
+    evaluate, ContactSearch, RailProfile, Tread, Wheel, WheelPose, WheelRailLaw, WheelRailState,
 };
 
 /// Xiao's wheel and static wheel load (IRJ3D.md §1.4).
@@ -72,10 +72,15 @@ fn roll(h: f64, curve: &Curve, scheme: SurfaceScheme) -> Roll {
         [-0.07, 0.07],
     )
     .unwrap();
+    // The exact minimiser on the deformed top: these closed forms are the geometry of the
+    // offset curve (the default REFERENCE search measures at the point under the centre
+    // instead; on this bent rail that differs by R slope^2 / 2 at the cell edges: 0.1 nm at
+    // 8 mm, 30 nm at 0.15 m).
     let law = WheelRailLaw {
         c_h,
         mu: 0.0,
         window: [0.0; 2],
+        search: ContactSearch::Deformed,
     };
     let zero = vec![[0.0; 3]; x0.len()];
     let u_star = (3.0 - 3f64.sqrt()) / 6.0;

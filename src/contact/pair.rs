@@ -29,14 +29,14 @@ use super::geometry::{
 };
 use super::laws::{self, bulk_modulus, Law};
 use super::rail_surface::SurfaceScheme;
-use super::wheel_rail_3d::HeightStep;
+use super::wheel_rail_3d::{ContactSearch, HeightStep};
 use super::wheel_rail_3d_pair::{self as wr3d, RailFace, WheelRail3d};
 use super::{irregularity, laws::penalty_stiffness};
 use crate::element::section;
 use crate::error::DeckError;
 use crate::model::{
-    ContactPair, ElementType, IrregularityProfile, Model, Origin, PressureOverclosure, Property,
-    RailSurface, SurfaceInteraction, SurfaceKind,
+    ContactPair, ContactPointSearch, ElementType, IrregularityProfile, Model, Origin,
+    PressureOverclosure, Property, RailSurface, SurfaceInteraction, SurfaceKind,
 };
 
 const KEYWORD: &str = "*Contact Pair";
@@ -565,7 +565,7 @@ impl Builder<'_> {
         let mut master_nodes: Vec<usize> = rail.iter().flat_map(|f| f.nodes).collect();
         master_nodes.sort_unstable();
         master_nodes.dedup();
-        let pair3d = WheelRail3d::new(
+        let mut pair3d = WheelRail3d::new(
             grid,
             tread,
             axle,
@@ -577,6 +577,10 @@ impl Builder<'_> {
             steps,
         )
         .map_err(|why| self.error(format!("pair '{}': {why}", cp.name)))?;
+        pair3d.search = match interaction.contact_point {
+            ContactPointSearch::Reference => ContactSearch::Reference,
+            ContactPointSearch::Deformed => ContactSearch::Deformed,
+        };
         Ok(Pair {
             name: cp.name.clone(),
             law: Law::Hertz(c_h),

@@ -285,6 +285,34 @@ pub struct WheelRailLaw {
     /// averaged and the force spread (`rail_surface::Patch`; capped at the grid's smallest
     /// spacing); [0, 0]: a point contact on the deformed surface.
     pub window: [f64; 2],
+    /// Where the contact point is looked for.
+    pub search: ContactSearch,
+}
+
+/// Where the contact point is looked for.
+///
+/// - `Reference` (the default): the material point deepest inside the wheel on the
+///   undeformed rail top (irregularity and steps included), a function of the wheel's pose
+///   only; the approach and the force are taken at that material point of the deformed
+///   (patch-averaged) surface. A steel rail meshed at 5-10 mm dents under the wheel's
+///   force by about F / (E h) = 60 um over one node spacing, which is more than the crown's
+///   sag over that spacing (47 um at 5.3 mm on a 300 mm crown): the deformed top then has
+///   several minima round the loaded nodes, the deepest point wanders between them, and
+///   the run gains energy (the CI joint's settle: 7.8e-3 of the work in 3 ms, against
+///   2.5e-4 with this search) and stick friction winds up (8.8 against 1.4 kN). With the
+///   point fixed by the pose the rail forces -W_i F n are exactly the gradient of the Hertz
+///   energy and a wheel at rest is exactly conservative; a rolling wheel misses the work
+///   F (grad g . P_Z) dz of the point moving along a rail top that is not level under it
+///   (the slope of the deflection bowl relative to the wheel: zero under a symmetric bowl,
+///   the energy balance of the crossing measures it).
+/// - `Deformed`: the exact minimiser on the deformed surface (energy-consistent for a
+///   rolling wheel too, module doc), for rails stiff or coarse enough not to dent between
+///   nodes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ContactSearch {
+    #[default]
+    Reference,
+    Deformed,
 }
 
 /// What the engine keeps per wheel-rail pair between increments (plain data).
@@ -402,20 +430,28 @@ pub fn evaluate(
         tread: &wheel.tread,
     };
     let patch = Patch::new(grid, law.window);
-    let search = Search {
+    let deformed = Search {
         grid,
         frame: &frame,
         profile,
         patch: &patch,
         x0,
-        u,
+        u: Some(u),
         floor: 1e-9 / wheel.tape_radius(),
         noise: 8.0 * f64::EPSILON * (norm(pose.centre) + wheel.tape_radius()),
     };
-    let Some(best) = search.closest(wheel) else {
+    let searched = match law.search {
+        ContactSearch::Deformed => deformed.closest(wheel),
+        ContactSearch::Reference => Search {
+            u: None,
+            ..deformed
+        }
+        .closest(wheel),
+    };
+    let Some(best) = searched else {
         return out;
     };
-    let sp = search.surface(best.kc, best.jr, best.sigma, best.xi);
+    let sp = deformed.surface(best.kc, best.jr, best.sigma, best.xi);
     let q = sp.p;
     let Some(gap) = frame.gap(q) else {
         return out;
@@ -578,7 +614,8 @@ struct Search<'a> {
     profile: &'a RailProfile<'a>,
     patch: &'a Patch,
     x0: &'a [[f64; 3]],
-    u: &'a [[f64; 3]],
+    /// The displacement of the surface searched (None: the undeformed one).
+    u: Option<&'a [[f64; 3]]>,
     /// Hessian entries below this (1/m) count as flat.
     floor: f64,
     /// Rounding of the gap: a few ulps of the coordinates' magnitude. The line search
@@ -591,11 +628,14 @@ struct Search<'a> {
 impl Search<'_> {
     /// The rail top the wheel meets at material point xi of cell (kc, jr): the reference
     /// surface (with the step offset sigma) moved by the patch's mean displacement there,
-    /// X(xi) + U_bar(xi) (see the module doc).
+    /// X(xi) + U_bar(xi) (see the module doc); the reference surface X(xi) when `u` is None.
     fn surface(&self, kc: usize, jr: usize, sigma: f64, xi: [f64; 2]) -> SurfacePoint {
         let mut sp = self.grid.support(kc, jr, xi).field(self.x0);
-        let m = self.patch.mean(self.grid, xi, self.u);
         sp.p[1] += sigma;
+        let Some(u) = self.u else {
+            return sp;
+        };
+        let m = self.patch.mean(self.grid, xi, u);
         for d in 0..3 {
             sp.p[d] += m.p[d];
             sp.p_x[d] += m.p_x[d];
@@ -719,10 +759,11 @@ impl Search<'_> {
             let sigma = self.profile.node_offset(z[r]);
             for c in 0..g.cols() {
                 let n = g.node(r, c);
+                let u = self.u.map_or([0.0; 3], |u| u[n]);
                 let p = [
-                    self.x0[n][0] + self.u[n][0],
-                    self.x0[n][1] + self.u[n][1] + sigma,
-                    self.x0[n][2] + self.u[n][2],
+                    self.x0[n][0] + u[0],
+                    self.x0[n][1] + u[1] + sigma,
+                    self.x0[n][2] + u[2],
                 ];
                 let Some(gap) = self.frame.gap(p) else {
                     continue;
@@ -971,6 +1012,7 @@ mod tests {
             c_h: hertz::zhai_constant(R),
             mu,
             window: [0.0; 2],
+            search: ContactSearch::Deformed,
         }
     }
 
@@ -1031,6 +1073,70 @@ mod tests {
             assert!(rel(res.stiffness, 1.5 * l.c_h * delta.sqrt()) < 1e-10);
             assert_eq!((res.cfs, res.dissipation), (0.0, 0.0));
         }
+    }
+
+    /// A crowned rail (R 300 mm, 8 mm columns) whose node under the wheel is dented 0.2 mm,
+    /// more than the crown's sag at the next column, 8^2 / (2 x 300) = 0.107 mm (on the
+    /// 3D joint's 10 mm steel mesh the centre columns are 5.3 mm apart, a sag of 47 um, and
+    /// a 121 kN point force dents by about F / (E h) = 58 um): the deepest point of the
+    /// deformed top leaves the dented node. The REFERENCE search keeps the point where the
+    /// undeformed crown is highest (the centre column under the axle) and measures the
+    /// approach to the deformed node there (overlap - dent); DEFORMED finds a deeper point
+    /// off it.
+    #[test]
+    fn the_reference_search_keeps_the_contact_point_under_a_dented_node() {
+        let r = rail(
+            &uniform(21.0, 0.008, 12),
+            &head(),
+            Some(0.3),
+            SurfaceScheme::Hermite,
+        );
+        let (zc, overlap, dent) = (21.0 + 5.0 * 0.008, 3e-4, 2e-4);
+        let c = [0.0, TOP + R - overlap, zc];
+        let mut u = vec![[0.0; 3]; r.x0.len()];
+        let centre =
+            r.x0.iter()
+                .position(|x| x[0].abs() < 1e-12 && (x[2] - zc).abs() < 1e-12)
+                .unwrap();
+        u[centre][1] = -dent;
+        let reference = WheelRailLaw {
+            search: ContactSearch::Reference,
+            ..law(0.0)
+        };
+        let at_reference = eval(&r, &cylinder(), &pose(c), &reference, &u);
+        let at_deformed = eval(&r, &cylinder(), &pose(c), &law(0.0), &u);
+        // Reference: the material point is the centre node's (to Newton's 1e-12 m on the
+        // flat-in-z, symmetric-in-x crown), the approach the overlap less the dent (the
+        // Hermite surface passes through the node: exact to rounding, 1e-9 relative).
+        assert!(at_reference.found);
+        let xi = at_reference.material_point;
+        assert!(xi[0].abs() < 1e-9 && (xi[1] - zc).abs() < 1e-9, "{xi:?}");
+        assert!(
+            rel(at_reference.delta, overlap - dent) < 1e-9,
+            "{}",
+            at_reference.delta
+        );
+        // Deformed: a deeper point off the dented node, which moves with the dent.
+        assert!(at_deformed.found && at_deformed.delta > at_reference.delta * (1.0 + 1e-6));
+        let xd = at_deformed.material_point;
+        assert!(xd[0].abs() > 1e-4 || (xd[1] - zc).abs() > 1e-4, "{xd:?}");
+        // A wheel at rest: the reference point does not depend on the rail's motion, so the
+        // rail forces are the exact gradient of the Hertz energy: a central difference of
+        // the energy over the dented node's height gives its force (h = 1e-9 m: the energy
+        // is smooth in u there; 1e-5 relative).
+        let h = 1e-9;
+        let energy = |du: f64| {
+            let mut v = u.clone();
+            v[centre][1] += du;
+            eval(&r, &cylinder(), &pose(c), &reference, &v).energy
+        };
+        let fd = -(energy(h) - energy(-h)) / (2.0 * h);
+        let f_node = at_reference
+            .rail_loads()
+            .find(|(n, _)| *n == centre)
+            .map(|(_, f)| f[1])
+            .unwrap();
+        assert!(rel(f_node, fd) < 1e-5, "{f_node} vs {fd}");
     }
 
     #[test]

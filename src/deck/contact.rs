@@ -187,7 +187,7 @@ impl Reader {
                 no_separation: false,
             },
             rail_surface: RailSurface::Hermite,
-            contact_point: ContactPointSearch::Deformed,
+            contact_point: ContactPointSearch::default(),
             origin: b.origin().clone(),
         });
         self.contact.interaction = Some(InteractionCursor {
@@ -277,23 +277,16 @@ impl Reader {
             },
         };
         let contact_point = match b.value("CONTACT POINT")? {
-            None => ContactPointSearch::Deformed,
+            None => ContactPointSearch::Reference,
             Some(_) if kind != "HERTZ" => {
                 return Err(b.error("contact point= applies to pressure-overclosure=HERTZ only"))
             }
             Some(_) => match b
-                .choice("CONTACT POINT", &["DEFORMED", "REFERENCE"], "DEFORMED")?
+                .choice("CONTACT POINT", &["DEFORMED", "REFERENCE"], "REFERENCE")?
                 .as_str()
             {
-                "REFERENCE" => {
-                    let o = b.origin().clone();
-                    self.warn(
-                        &o,
-                        "*Surface Behavior: contact point=REFERENCE has no effect: the 3D wheel reads the deformed rail top as a Hertz-weighted patch, which keeps the energy balance on steel meshes (README, 3D wheel on a solid rail)",
-                    );
-                    ContactPointSearch::Reference
-                }
-                _ => ContactPointSearch::Deformed,
+                "DEFORMED" => ContactPointSearch::Deformed,
+                _ => ContactPointSearch::Reference,
             },
         };
         let behavior = match kind.as_str() {

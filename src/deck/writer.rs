@@ -801,8 +801,8 @@ impl<'m> Writer<'m> {
                         RailSurface::Linear => ", rail surface=LINEAR",
                     };
                     let point = match i.contact_point {
-                        ContactPointSearch::Deformed => "",
-                        ContactPointSearch::Reference => ", contact point=REFERENCE",
+                        ContactPointSearch::Reference => "",
+                        ContactPointSearch::Deformed => ", contact point=DEFORMED",
                     };
                     self.line(format!(
                         "*Surface Behavior, pressure-overclosure=HERTZ{surface}{point}"
