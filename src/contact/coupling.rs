@@ -3,7 +3,7 @@
 //! Set-up: [`ContactSet::build`] from the Model, then [`ContactState::new`] and
 //! [`ContactCache::new`]; [`initial_overclosures`] before the first increment. Every
 //! increment: [`stable_increment`] for the increment size and [`add_forces`] with the
-//! internal forces. Output: [`pair_names`], [`pair_output`] (CFN, CFS, CPRESS, see the
+//! internal forces. Output: [`pair_names`], [`pair_output`] (CFN, CFS, CPRESS, COPEN, see the
 //! kernels' docs), [`nodal_forces`] (CFORCE) and [`search_rebuilds`] (run summary).
 //!
 //! The pairs are evaluated in order, each by its kernel, into the same force arrays, so the
@@ -181,7 +181,7 @@ pub fn pair_names(set: &ContactSet) -> Vec<String> {
     set.pairs.iter().map(|p| p.name.clone()).collect()
 }
 
-/// CFN, CFS, CPRESS of pair `i` at the last `add_forces` (see the kernels' docs).
+/// CFN, CFS, CPRESS, COPEN of pair `i` at the last `add_forces` (see the kernels' docs).
 pub fn pair_output(state: &ContactState, i: usize) -> PairOutput {
     state.pairs.get(i).map(|p| p.out).unwrap_or_default()
 }

@@ -221,6 +221,7 @@ pub(super) fn evaluate(
         cfn: norm(fn_sum),
         cfs: norm(ft_sum),
         cpress,
+        copen: if min_gap.is_finite() { min_gap } else { 0.0 },
     };
     energy
 }

@@ -20,6 +20,11 @@ pub struct PairOutput {
     pub cfn: f64,
     pub cfs: f64,
     pub cpress: f64,
+    /// ABAQUS COPEN: the opening of the pair's most closed point (negative: the
+    /// penetration, for HERTZ the approach delta; 0 while no gap is defined: no master
+    /// facet under any slave point, the wheel off the rail).
+    #[serde(default)]
+    pub copen: f64,
 }
 
 /// The evolving state of one slave point.

@@ -91,6 +91,7 @@ pub(super) fn evaluate(
     let (elevation, slope) = pair.profile_with_slope(q[0]);
     let delta = w.radius - d + elevation;
     state.delta = stored_delta(delta);
+    state.out.copen = -delta;
     let f = &pair.facets[facet];
     let normal = match &pair.law {
         Law::Hard => laws::hard(f.k, delta, point.closed, pair.no_separation),
@@ -148,6 +149,7 @@ pub(super) fn evaluate(
         cfn: normal_force.abs(),
         cfs: norm(ft),
         cpress,
+        copen: -delta,
     };
     energy
 }

@@ -33,7 +33,8 @@ use super::pair::Pair;
 use super::rail_surface::{RailTopGrid, SurfaceScheme};
 use super::state::{delta_value, stored_delta, PairOutput, PairState, RailSupport};
 use super::wheel_rail_3d::{
-    self, HeightStep, RailProfile, Tread, Wheel, WheelPose, WheelRailLaw, WheelRailState,
+    self, ContactSearch, HeightStep, RailProfile, Tread, Wheel, WheelPose, WheelRailLaw,
+    WheelRailState,
 };
 
 /// Relative spread of the radii about the fitted tread below which the nodes lie on a body
@@ -55,6 +56,8 @@ pub(super) struct WheelRail3d {
     /// Half-widths [x, z] of the contact patch the rail's displacement is averaged over
     /// (see `new`).
     pub window: [f64; 2],
+    /// Where the contact point is looked for (`*Surface Behavior, contact point=`).
+    pub search: ContactSearch,
     /// Mean cell size of the grid (the initial-overclosure tolerance's scale).
     pub cell: f64,
 }
@@ -435,6 +438,7 @@ impl WheelRail3d {
         let window = grid.min_spacing();
         Ok(WheelRail3d {
             window,
+            search: ContactSearch::default(),
             grid,
             wheel,
             centre,
@@ -473,6 +477,7 @@ impl WheelRail3d {
             c_h: self.c_h,
             mu: pair.mu,
             window: self.window,
+            search: self.search,
         }
     }
 }
@@ -558,7 +563,10 @@ pub(super) fn evaluate(
     state.k_hertz = res.stiffness;
     point.friction = res.state.friction;
     point.closed |= res.state.closed;
-    state.out = PairOutput::default();
+    state.out = PairOutput {
+        copen: if res.found { -res.delta } else { 0.0 },
+        ..PairOutput::default()
+    };
     let mut energy = ContactEnergy::default();
     if res.rail_count == 0 {
         return energy;
@@ -584,6 +592,7 @@ pub(super) fn evaluate(
         // As the 2D wheel: the Hertz mean pressure of a sphere of the tape radius on a
         // plane, F / (pi R delta).
         cpress: res.cfn / (std::f64::consts::PI * w.wheel.tape_radius() * res.delta),
+        copen: -res.delta,
     };
     energy
 }

@@ -1278,7 +1278,7 @@ impl Reader {
 }
 
 /// Contact output variables railfe writes: history totals per pair, field point forces.
-pub const CONTACT_HISTORY_VARIABLES: &[&str] = &["CFN", "CFS", "CPRESS"];
+pub const CONTACT_HISTORY_VARIABLES: &[&str] = &["CFN", "CFS", "CPRESS", "COPEN"];
 pub const CONTACT_FIELD_VARIABLES: &[&str] = &["CFORCE"];
 
 /// Element types a bolt may be made of.
@@ -1462,7 +1462,7 @@ impl Reader {
         Ok(kept)
     }
 
-    /// `*Contact Output` after an `*Output, history` (CFN, CFS, CPRESS) or
+    /// `*Contact Output` after an `*Output, history` (CFN, CFS, CPRESS, COPEN) or
     /// `*Output, field` (CFORCE).
     pub(super) fn contact_output(&mut self, b: &Block) -> Result<(), DeckError> {
         b.check_params()?;

@@ -352,7 +352,7 @@ pub const KEYWORDS: &[KeywordSpec] = &[
         "*Contact Output",
         Step,
         &["CPSET", "MASTER", "SLAVE"],
-        "history CFN, CFS, CPRESS; field CFORCE; others skipped with a warning",
+        "history CFN, CFS, CPRESS, COPEN; field CFORCE; others skipped with a warning",
     ),
     read(
         "*Bolt Load",

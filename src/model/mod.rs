@@ -291,23 +291,23 @@ pub struct SurfaceInteraction {
     #[serde(default)]
     pub rail_surface: RailSurface,
     /// railfe `contact point=` on `*Surface Behavior`: where the 3D wheel-rail kernel looks
-    /// for the contact point (DEFORMED unless the deck says REFERENCE).
+    /// for the contact point (REFERENCE unless the deck says DEFORMED).
     #[serde(default)]
     pub contact_point: ContactPointSearch,
     pub origin: Origin,
 }
 
-/// `contact point=` of a HERTZ `*Surface Behavior` (a railfe extension that a branch used
-/// for the dent of a point force on a steel mesh): read for compatibility; REFERENCE has no
-/// effect, since the 3D wheel reads the deformed rail top as a Hertz-weighted patch.
+/// `contact point=` of a HERTZ `*Surface Behavior` (a railfe extension): where the 3D
+/// wheel-rail kernel looks for the contact point (`contact::wheel_rail_3d::ContactSearch`
+/// says why REFERENCE is the default).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ContactPointSearch {
-    /// The point of the deformed rail top deepest inside the wheel.
-    #[default]
-    Deformed,
     /// The point of the undeformed rail top deepest inside the wheel (the approach is then
     /// measured to the deformed surface at that material point).
+    #[default]
     Reference,
+    /// The point of the deformed rail top deepest inside the wheel.
+    Deformed,
 }
 
 /// Interpolation of a solid rail's running surface for the 3D wheel-rail contact
@@ -444,7 +444,7 @@ pub struct BoltLoad {
 pub struct ContactRequest {
     /// Contact pair names (cpset or `<slave>-<master>`).
     pub pairs: Vec<String>,
-    /// CFN, CFS, CPRESS (history) or CFORCE (field).
+    /// CFN, CFS, CPRESS, COPEN (history) or CFORCE (field).
     pub variables: Vec<String>,
     pub origin: Origin,
 }

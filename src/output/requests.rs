@@ -246,11 +246,12 @@ pub fn history_columns(model: &Model) -> Result<Vec<Column>, DeckError> {
                             "CFN" => 0,
                             "CFS" => 1,
                             "CPRESS" => 2,
+                            "COPEN" => 3,
                             other => {
                                 return Err(DeckError::new(
                                     req.origin.clone(),
                                     Some("*Contact Output"),
-                                    format!("contact history variable {other} is not available (railfe writes CFN, CFS, CPRESS)"),
+                                    format!("contact history variable {other} is not available (railfe writes CFN, CFS, CPRESS, COPEN)"),
                                 ))
                             }
                         };
@@ -409,7 +410,7 @@ pub fn evaluate(
             Source::Energy(name) => energy.get(name).unwrap_or(f64::NAN),
             Source::Contact { pair, var } => {
                 let o = crate::contact::coupling::pair_output(&state.contact, *pair);
-                [o.cfn, o.cfs, o.cpress][*var as usize]
+                [o.cfn, o.cfs, o.cpress, o.copen][*var as usize]
             }
         };
     }

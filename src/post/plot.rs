@@ -87,7 +87,7 @@ impl Quantity {
             "CFN" | "CFS" | "CFT" | "CF" | "RF" | "SF" => Quantity::Force,
             "RM" | "CM" | "SM" => Quantity::Moment,
             "MISES" | "S" | "TRESC" | "PRESS" | "CPRESS" => Quantity::Stress,
-            "U" => Quantity::Displacement,
+            "U" | "COPEN" => Quantity::Displacement,
             "UR" => Quantity::Rotation,
             "V" => Quantity::Velocity,
             "VR" => Quantity::AngularVelocity,
