@@ -108,7 +108,7 @@ fn a_wheel_pressed_on_a_rail_settles_at_the_hertz_penetration() {
     // delta = (P / C_H)^(2/3) = 105.5 um for C_H = 1.153e11, within 1 % (issue 4), averaged
     // over the last 10 ms of the hold; the contact force carries the load.
     let extra = "*Amplitude, name=RAMP, definition=SMOOTH STEP\n0, 0, 0.02, 1\n";
-    let step = "*Step\n*Dynamic, Explicit, direct user control\n1e-5, 0.04\n*Boundary\nRAIL-REF, 1, 6\nWHEEL, 1, 1\nWHEEL, 6, 6\n*Cload, amplitude=RAMP\nWHEEL, 2, -125000.\n*Output, history, time interval=1e-4\n*Node Output, nset=WHEEL\nU2\n*Contact Output, cpset=WR\nCFN\n*End Step\n";
+    let step = "*Step\n*Dynamic, Explicit, direct user control\n1e-5, 0.04\n*Boundary\nRAIL-REF, 1, 6\nWHEEL, 1, 1\nWHEEL, 6, 6\n*Cload, amplitude=RAMP\nWHEEL, 2, -125000.\n*Output, history, time interval=1e-4\n*Node Output, nset=WHEEL\nU2\n*Contact Output, cpset=WR\nCFN, COPEN\n*End Step\n";
     let h = wheel_on_rigid_rail(extra, step, "hertz_static");
     let t = h.time();
     let hold: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= 0.03).collect();
@@ -121,6 +121,14 @@ fn a_wheel_pressed_on_a_rail_settles_at_the_hertz_penetration() {
     );
     let f = mean(&h.column("CFN:WR"));
     assert!(((f - 125e3) / 125e3).abs() < 0.01, "CFN {f}");
+    // COPEN is the kernel's opening: on a rigid rail the wheel started touching it, so at
+    // every row it is the wheel centre's height change U2 (-delta while they overlap) (to the
+    // rounding of the 0.46 m radius: 1e-12 m), and its hold mean is -(P / C_H)^(2/3).
+    let (copen, u2) = (h.column("COPEN:WR"), h.column("U2:N1"));
+    for (c, u) in copen.iter().zip(&u2) {
+        assert!((c - u).abs() < 1e-12, "COPEN {c} vs U2 {u}");
+    }
+    assert!(((-mean(&copen) - exact) / exact).abs() < 0.01);
 }
 
 #[test]
