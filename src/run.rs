@@ -411,6 +411,7 @@ impl<'a> Runner<'a> {
             dt_max: 0.0,
             wall_time_s: started.elapsed().as_secs_f64(),
             added_mass: 0.0,
+            dt_set_by: String::new(),
         });
         Ok(())
     }
@@ -444,11 +445,16 @@ impl<'a> Runner<'a> {
             self.opts.allow_unstable_increment,
         )?;
         let dt_stable = plan.dt;
+        let at = controlling
+            .element
+            .map(|e| self.engine.mesh.describe_element(e))
+            .unwrap_or_else(|| "no element".into());
+        self.state.clock.dt_set_by = if plan.fixed {
+            "*Dynamic, direct user control".to_string()
+        } else {
+            at.clone()
+        };
         if !self.opts.quiet {
-            let at = controlling
-                .element
-                .map(|e| self.engine.mesh.describe_element(e))
-                .unwrap_or_else(|| "no element".into());
             let how = if plan.fixed {
                 "fixed by *Dynamic, direct user control".to_string()
             } else {
@@ -704,6 +710,7 @@ impl<'a> Runner<'a> {
             dt_max: clock.step_dt_max,
             wall_time_s: step_start.elapsed().as_secs_f64(),
             added_mass,
+            dt_set_by: clock.dt_set_by.clone(),
         });
         // The next step starts where this one ended.
         clock.step_start += clock.t;
@@ -914,6 +921,7 @@ impl<'a> Runner<'a> {
                     dt_max: s.dt_max,
                     wall_time_s: s.wall_time_s,
                     added_mass_kg: s.added_mass,
+                    dt_set_by: s.dt_set_by.clone(),
                 })
                 .collect(),
             increments: clock.increments,

@@ -113,6 +113,10 @@ pub struct Clock {
     /// The limit of the elements whose stable increment does not change in a step
     /// (beams, connectors), taken at the step start.
     pub dt_structural: f64,
+    /// What set the step's stable increment at its start ("element E12 (C3D8R)", or how
+    /// the increment was fixed), for the summary.
+    #[serde(default)]
+    pub dt_set_by: String,
     pub step_dt_min: f64,
     pub step_dt_max: f64,
     pub dt_min: f64,
@@ -139,6 +143,9 @@ pub struct StepRecord {
     /// Mass that mass scaling had added at the step's end (kg; 0 without it).
     #[serde(default)]
     pub added_mass: f64,
+    /// What set the step's stable increment (`Clock::dt_set_by`).
+    #[serde(default)]
+    pub dt_set_by: String,
 }
 
 /// The whole evolving state of a run.

@@ -104,6 +104,9 @@ pub struct StepSummary {
     /// Mass added by `*Fixed/Variable Mass Scaling` at the step's end (kg).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub added_mass_kg: f64,
+    /// What set the stable increment at the step's start ("element E12 (C3D8R)").
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub dt_set_by: String,
 }
 
 /// The files a run wrote, as paths the user can open (`None`: not written by this run).
@@ -214,10 +217,14 @@ pub fn print_summary(summary: &Summary) -> String {
         s.threads
     );
     for step in &s.steps {
-        let _ =
-            writeln!(
+        let set_by = if step.dt_set_by.is_empty() {
+            String::new()
+        } else {
+            format!(" (set by {})", step.dt_set_by)
+        };
+        let _ = writeln!(
             out,
-            "  step      {}: period {:.4e} s, {} increments, dt {:.3e} .. {:.3e} s, wall {:.2} s",
+            "  step      {}: period {:.4e} s, {} increments, dt {:.3e} .. {:.3e} s{set_by}, wall {:.2} s",
             step.name, step.time_period, step.increments, step.dt_min, step.dt_max, step.wall_time_s
         );
     }
@@ -340,6 +347,7 @@ mod tests {
                 dt_max: 1e-5,
                 wall_time_s: 0.5,
                 added_mass_kg: 0.0,
+                dt_set_by: "element E7 (C3D8R)".into(),
             }],
             increments: 100,
             dt_min: 1e-5,
@@ -468,6 +476,10 @@ mod tests {
         );
         assert!(
             text.contains("Impact: period 1.0000e-3 s, 100 increments"),
+            "{text}"
+        );
+        assert!(
+            text.contains("dt 1.000e-5 .. 1.000e-5 s (set by element E7 (C3D8R))"),
             "{text}"
         );
         assert!(text.contains("6.000e2 element-cycles/s"), "{text}");
