@@ -130,6 +130,8 @@ fn run_summary_summary_json_and_post_impact_agree() {
         .iter()
         .map(|p| p.as_str().unwrap())
         .collect();
-    assert_eq!(plots.len(), 2, "{plots:?}");
-    assert!(plots[0].ends_with("forces_and_stress.png") && plots[1].ends_with("energy.png"));
+    assert_eq!(plots.len(), 3, "{plots:?}");
+    assert!(plots[0].ends_with("forces_and_stress.png") && plots[2].ends_with("energy.png"));
+    // The track's displacements (the generator's rail, sleeper and ballast points).
+    assert!(plots[1].ends_with("displacements_and_section_forces.png"));
 }

@@ -228,17 +228,85 @@ fn run_figures_writes_forces_and_stress_and_energy() {
     write_history(&dir.join("history.csv"), 3000);
     write_energy(&dir.join("energy.csv"), 200);
     let written = plot::run_figures(&dir).unwrap();
-    let expected = [dir.join("forces_and_stress.png"), dir.join("energy.png")];
+    let expected = [
+        dir.join("forces_and_stress.png"),
+        dir.join("displacements_and_section_forces.png"),
+        dir.join("energy.png"),
+    ];
     assert_eq!(written, expected);
     for png in &expected {
         let image = read_png(png);
-        assert_eq!((image.width, image.height), (plot::WIDTH, plot::HEIGHT));
+        // The displacement figure has one panel (the history's two U2 columns).
+        let height = if png.ends_with("displacements_and_section_forces.png") {
+            plot::figure_height(1)
+        } else {
+            plot::HEIGHT
+        };
+        assert_eq!((image.width, image.height), (plot::WIDTH, height));
         assert!(
             image.dark_pixels(0, 35) > 100,
             "title text in {}",
             png.display()
         );
     }
+}
+
+/// A joint run's displacements and bolt forces: one panel each in mm and kN, at most
+/// STRUCTURE_COLUMNS columns a panel with the rest named in the caption; a body's travel
+/// (beyond TRAVEL = 50 mm: 16.7 m/s x 4.9 ms = 82 mm here), rotations, velocities and
+/// energies are not drawn there.
+#[test]
+fn a_joint_run_draws_its_displacements_and_section_forces() {
+    let dir = out_dir("structure_figure");
+    let mut columns = vec![
+        "CFN:WR-1".to_string(),
+        "UR3:N9".to_string(),
+        "V2:N9".to_string(),
+        "U3:N9".to_string(),
+    ];
+    columns.extend((0..12).map(|i| format!("U2:N{}", 100 + i)));
+    columns.extend(["SF1:E1", "SF1:E2"].map(String::from));
+    let names: Vec<&str> = columns.iter().map(String::as_str).collect();
+    write_csv(
+        &dir.join("history.csv"),
+        &names,
+        (0..50).map(|i| {
+            let t = i as f64 * 1e-4;
+            // U3:N9 is the wheel's travel along the rail: 16.7 m/s.
+            let mut row = vec![1.2e5, 1e-4, 0.1, 16.7 * t];
+            row.extend((0..12).map(|k| -1e-4 * (k + i) as f64));
+            row.extend([198.9e3, 199.1e3]);
+            (t, row)
+        }),
+    );
+    write_energy(&dir.join("energy.csv"), 50);
+    let specs = railfe::post::figures::run_figure_specs(&dir, None).unwrap();
+    let (png, figure) = specs
+        .iter()
+        .find(|(p, _)| p.ends_with("displacements_and_section_forces.png"))
+        .expect("a displacement figure");
+    assert!(
+        figure.title.starts_with("Displacements and section forces"),
+        "{}",
+        figure.title
+    );
+    let [u, sf] = &figure.panels[..] else {
+        panic!("two panels expected: {:?}", figure.panels.len())
+    };
+    assert_eq!(u.series.len(), railfe::post::figures::STRUCTURE_COLUMNS);
+    assert!(u.caption.contains("first 10 of 12"), "{}", u.caption);
+    assert!(
+        u.caption.contains("travel not drawn: U3:N9"),
+        "{}",
+        u.caption
+    );
+    assert!(u.y_label.contains("mm") && sf.y_label.contains("kN"));
+    assert_eq!(sf.series.len(), 2);
+    // U2:N100 at the last row: -1e-4 x 49 m = -4.9 mm; the bolt 198.9 kN.
+    assert!((u.series[0].1.last().unwrap().1 + 4.9).abs() < 1e-9);
+    assert!((sf.series[0].1[0].1 - 198.9).abs() < 1e-9);
+    plot::draw(png, figure).unwrap();
+    assert_eq!(read_png(png).height, plot::figure_height(2));
 }
 
 #[test]

@@ -9,6 +9,12 @@
 //!   say what the run contains: "wheel-rail" only for wheel contact columns, the element set of
 //!   each reduced stress column (`MISES:max(JOINTBAR)` is the largest von Mises stress in the
 //!   set JOINTBAR);
+//! - with it, `displacements_and_section_forces.png` when the history also has displacements
+//!   (`U1:`..`U3:`) or beam section forces (`SF1:`.., the bolts of a joint): one panel each, in
+//!   mm and kN, on the same time axis with the arrival line (at most
+//!   [`STRUCTURE_COLUMNS`] columns a panel, the caption says how many were left out;
+//!   displacements beyond [`TRAVEL`] are a body's travel, the wheel's or the bogie's, and are
+//!   left out, so the track's millimetres stay readable);
 //! - otherwise `history.png` with the first few non-energy columns;
 //! - `energy.png`: the deformable bodies' energies (ALLSE, ALLPD, ALLAE, ALLVD, ALLFD and the
 //!   ETOTAL drift, in J) in one panel, and the kinetic energy and external work (ALLKE, ALLWK,
@@ -26,6 +32,11 @@ use std::path::{Path, PathBuf};
 
 /// At most this many columns in the fallback history figure of a run.
 const RUN_FIGURE_COLUMNS: usize = 4;
+/// At most this many columns in a panel of the displacement and section force figure.
+pub const STRUCTURE_COLUMNS: usize = 10;
+/// A displacement column whose largest magnitude passes this (m) is a body's travel, not a
+/// deflection of the track or the joint, and is left out of the displacement panel.
+pub const TRAVEL: f64 = 0.05;
 /// The near-joint panel shows from this long before the search start, s.
 const NEAR_BEFORE: f64 = 0.01;
 /// ... to this long after the later of P2 and the largest low-pass force, s.
@@ -61,7 +72,11 @@ pub fn run_figure_specs(
     if history_csv.exists() {
         let history = History::read(&history_csv)?;
         if let Some(spec) = history_figure(&history, run_dir, &run_name, impact)? {
+            let joint_run = spec.0.ends_with("forces_and_stress.png");
             specs.push(spec);
+            if joint_run {
+                specs.extend(structure_figure(&history, run_dir, &run_name, impact));
+            }
         }
     }
     let energy = History::read(&run_dir.join("energy.csv"))?;
@@ -200,6 +215,79 @@ fn history_figure(
         panels,
     };
     Ok(Some((run_dir.join("forces_and_stress.png"), figure)))
+}
+
+/// Displacements and section forces of a joint run (see the module doc), or None when the
+/// history has neither.
+fn structure_figure(
+    history: &History,
+    run_dir: &Path,
+    run_name: &str,
+    impact: Option<&RunImpact>,
+) -> Option<(PathBuf, Figure)> {
+    let axis = TimeAxis::of(impact);
+    let translation = |c: &usize| {
+        let name = &history.columns[*c];
+        ["U1:", "U2:", "U3:"].iter().any(|k| name.starts_with(k))
+    };
+    let peak = |c: usize| {
+        history.values[c]
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    let (displacements, travel): (Vec<usize>, Vec<usize>) = (0..history.columns.len())
+        .filter(translation)
+        .partition(|&c| peak(c) <= TRAVEL);
+    let section: Vec<usize> = (0..history.columns.len())
+        .filter(|&c| Quantity::of_column(&history.columns[c]) == Quantity::Force)
+        .filter(|&c| history.columns[c].starts_with("SF"))
+        .collect();
+    let groups = [
+        ("Displacement", "Displacements", (1e-3, "mm"), displacements),
+        ("Section force", "Section forces", (1e3, "kN"), section),
+    ];
+    let mut panels = Vec::new();
+    let mut title = Vec::new();
+    for (label, what, unit, columns) in groups {
+        if columns.is_empty() {
+            continue;
+        }
+        let shown = &columns[..columns.len().min(STRUCTURE_COLUMNS)];
+        let mut panel =
+            Panel::of_columns_against(history, shown, Some(label), Some(unit), &axis.label, &|t| {
+                axis.x(t)
+            });
+        let mut caption = what.to_string();
+        if shown.len() < columns.len() {
+            caption += &format!(
+                ": the first {} of {} columns (all in history.csv)",
+                shown.len(),
+                columns.len()
+            );
+        }
+        if label == "Displacement" && !travel.is_empty() {
+            let names: Vec<&str> = travel
+                .iter()
+                .map(|&c| history.columns[c].as_str())
+                .collect();
+            caption += &format!("; travel not drawn: {}", names.join(", "));
+        }
+        panel.caption = caption;
+        panel.vlines = axis.arrival_line();
+        panels.push(panel);
+        title.push(what.to_lowercase());
+    }
+    if panels.is_empty() {
+        return None;
+    }
+    let mut heading = title.join(" and ");
+    heading[..1].make_ascii_uppercase();
+    let figure = Figure {
+        title: format!("{heading} — {run_name}"),
+        panels,
+    };
+    Some((run_dir.join("displacements_and_section_forces.png"), figure))
 }
 
 fn force_panel(history: &History, forces: &[usize], axis: &TimeAxis) -> Panel {
