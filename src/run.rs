@@ -785,12 +785,14 @@ impl<'a> Runner<'a> {
             })
             .collect();
         jumps.first().map(|c| {
+            let (n, d) = (c.node as usize, c.dof as usize);
+            let now = if d < 3 { st.v[n][d] } else { st.vr[n][d - 3] };
             format!(
-                "step {}: {} prescribed velocit{} jump at the step start (node {} dof {} to {}): give the *Boundary an amplitude to start smoothly; the energy balance counts the impulse",
+                "step {}: {} prescribed velocit{} jump at the step start (node {} dof {} from {now:.4e} to {}): give the *Boundary an amplitude to start smoothly; the energy balance counts the impulse",
                 step.name,
                 jumps.len(),
                 if jumps.len() == 1 { "y" } else { "ies" },
-                self.engine.mesh.node_name(c.node as usize),
+                self.engine.mesh.node_name(n),
                 c.dof + 1,
                 c.value
             )
