@@ -78,8 +78,8 @@
 //!   rail. The C80's suspensions (`SUSPENSION`): per axle box and per spring nest a vertical
 //!   SPRINGA + DASHPOTA and two horizontal SPRINGA (lateral, longitudinal) between nodes of
 //!   the two bodies.
-//! - Contact: each wheel is the slave of its own `*Contact Pair` (cpset WR: WR-1, WR-2, ...
-//!   in wheel order) with its rail's running surface as master; `*Surface Behavior,
+//! - Contact: each wheel is the slave of its own `*Contact Pair` (cpset WHEEL-RAIL:
+//!   WHEEL-RAIL-1, -2, ... in wheel order) with its rail's running surface as master; `*Surface Behavior,
 //!   pressure-overclosure=HERTZ` with C_H = G^-1.5 (Zhai's G) and `*Friction`: a rigid
 //!   R3D4 body of revolution on a structured C3D8R face, which the engine reads as the 3D
 //!   wheel-rail contact (contact/wheel_rail_3d.rs, README "3D wheel on a solid rail").
@@ -139,9 +139,14 @@
 //!   speed), the spin freed (a prescribed V / R on a wheel whose centre sits R - delta
 //!   above the rail would creep and slide at mu N, see the 2D generator).
 //! - All steps: the bodies are guided laterally (dof 1) and in yaw (dof 5): there is no
-//!   flange; roll and pitch are free.
+//!   flange; roll and pitch are free. In the settle the wheelsets are not guided
+//!   laterally: a wheelset whose wheels sink by different amounts rolls, its contact points
+//!   then move sideways by R x roll, and held laterally the wheels' stick friction resists
+//!   the roll and holds the axle load's split off equal (-2.2 / +1.5 % at the CI joint);
+//!   free, it rolls over the rails as a standing wheelset does. From the launch on they are
+//!   guided where the settle left them (a velocity boundary of 0).
 //!
-//! Output: history every `history_interval` (1e-4 s): CFN and CFS of every wheel pair, U2
+//! Output: history every `history_interval` (1e-4 s): CFN, CFS and COPEN of every wheel pair, U2
 //! of the rail-foot monitors, of `SLEEPERS-AT-JOINT`, `CROWN-UNDER-WHEELS` and
 //! `FOOT-UNDER-WHEELS`, the mean U2 of the seats' rail and sleeper nodes under the wheels at
 //! the start, U2, V2 and UR3 of the vehicle's reference nodes, SF1 of `BOLT-MID` (the bolt forces), `reduce=MAX` MISES of BAR-IN,

@@ -64,7 +64,7 @@ pub(super) fn sections(b: &mut ModelBuilder, p: &Irj3dParams, has_endpost: bool,
     }
 }
 
-/// Each wheel (slave) on its rail's running surface (master), pairs WR-1, WR-2, ... in
+/// Each wheel (slave) on its rail's running surface (master), pairs WHEEL-RAIL-1, WHEEL-RAIL-2, ... in
 /// wheel order; the joint irregularity on the pairs of the IRJ rails.
 pub(super) fn wheel_rail(
     b: &mut ModelBuilder,
@@ -80,9 +80,10 @@ pub(super) fn wheel_rail(
             constant: p.hertz_constant(),
         },
     );
-    // The contact point: the kernel reads the deformed rail top as a Hertz-weighted patch
-    // (contact/wheel_rail_3d.rs), so the point force's dent on the 8-10 mm steel mesh does
-    // not pull the contact point off the loaded nodes.
+    // The contact point: the kernel's default search on the undeformed rail top, the
+    // approach measured to the deformed top averaged over a Hertz-weighted patch
+    // (contact/wheel_rail_3d.rs, `ContactSearch`), so the point force's dent on the 8-10 mm
+    // steel mesh does not pull the contact point off the loaded nodes.
     let masters: Vec<String> = vehicle
         .wheels
         .iter()
@@ -94,7 +95,7 @@ pub(super) fn wheel_rail(
         .zip(&masters)
         .map(|((w, _), m)| (w.as_str(), m.as_str()))
         .collect();
-    b.contact_pairs("WR", "WHEEL-RAIL", &pairs);
+    b.contact_pairs("WHEEL-RAIL", "WHEEL-RAIL", &pairs);
     // Under each wheel at the start: the crown's centre-line node (`CROWN-WHEEL-k`, all in
     // `CROWN-UNDER-WHEELS`), where the static wheel touches the rail.
     let axles = p.axle_z();
@@ -108,7 +109,7 @@ pub(super) fn wheel_rail(
             b.nset("FOOT-UNDER-WHEELS", [foot]);
         }
     }
-    let names = b.cpset("WR");
+    let names = b.cpset("WHEEL-RAIL");
     let on_irj: Vec<String> = vehicle
         .wheels
         .iter()
@@ -206,10 +207,22 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
         vec![(0.0, 0.0), (u.launch_time, 1.0)],
     );
     let refs: Vec<usize> = vehicle.bodies.iter().map(|x| x.1).collect();
-    // Every body guided laterally (dof 1) and in yaw (dof 5): the model has no flange.
-    let guided = |out: &mut Vec<Boundary>| {
+    // Every body guided laterally (dof 1) and in yaw (dof 5): the model has no flange. In
+    // the settle the wheelsets are free laterally: a wheelset whose wheels sink by different
+    // amounts (the joint's rail is softer or stiffer than the plain one) rolls about the
+    // axle's axis, and its contact points then move sideways by R x roll; held laterally,
+    // the wheels' stick friction resists that and holds the split of the axle load off
+    // equal (-2.2 / +1.5 % at the CI joint). Free, the wheelset rolls over the rails, held
+    // by the friction (and on the C80 by the primary springs). From the launch on they are
+    // guided again where the settle left them (velocity 0, not position 0).
+    let guided = |out: &mut Vec<Boundary>, settle: bool| {
         for &n in &refs {
-            out.push(one_node_boundary(n, 1, 0.0, Displacement, None));
+            let wheelset = vehicle.wheelsets.contains(&n);
+            match (wheelset, settle) {
+                (false, _) => out.push(one_node_boundary(n, 1, 0.0, Displacement, None)),
+                (true, false) => out.push(one_node_boundary(n, 1, 0.0, Velocity, None)),
+                (true, true) => {}
+            }
             out.push(one_node_boundary(n, 5, 0.0, Displacement, None));
         }
     };
@@ -218,7 +231,7 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
     settle.explicit.bulk_viscosity = (b1, b2);
     settle.global_damping = p.settle_alpha();
     let mut bc = Vec::new();
-    guided(&mut bc);
+    guided(&mut bc, true);
     for &n in &refs {
         bc.push(one_node_boundary(n, 3, 0.0, Displacement, None));
     }
@@ -272,7 +285,7 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
     launch.explicit.bulk_viscosity = (b1, b2);
     launch.global_damping = 0.0;
     let mut bc = Vec::new();
-    guided(&mut bc);
+    guided(&mut bc, false);
     for &n in &refs {
         bc.push(one_node_boundary(n, 3, u.speed, Velocity, Some("LAUNCH")));
     }
@@ -290,7 +303,7 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
     let mut run = b.explicit_step("run", u.travel / u.speed);
     run.explicit.bulk_viscosity = (b1, b2);
     let mut bc = Vec::new();
-    guided(&mut bc);
+    guided(&mut bc, false);
     for &n in &refs {
         bc.push(one_node_boundary(n, 3, u.speed, Velocity, None));
     }
@@ -348,7 +361,7 @@ fn history(b: &mut ModelBuilder, p: &Irj3dParams, bolts: &[String]) -> HistoryOu
         node,
         element,
         energy: ModelBuilder::all_energies(),
-        contact: vec![b.contact_output("WR", &["CFN", "CFS"])],
+        contact: vec![b.contact_output("WHEEL-RAIL", &["CFN", "CFS", "COPEN"])],
         origin: Origin::default(),
     }
 }
