@@ -50,6 +50,15 @@ for ds in ET.parse(pvd).getroot().iter("DataSet"):
         v = column(name)
         if v is not None:
             frame[name] = [bits(x) for x in v]
+    pd = g.GetPointData()
+    if pd.GetArray("NODE_ID") is not None:
+        ids = pd.GetArray("NODE_ID")
+        frame["node_id"] = [int(ids.GetValue(i)) for i in range(g.GetNumberOfPoints())]
+    for name in ["U", "U_DEFORMABLE"]:
+        a = pd.GetArray(name)
+        if a is not None:
+            frame[name] = [bits(a.GetComponent(p, c)) for p in range(g.GetNumberOfPoints())
+                           for c in range(3)]
     frames.append(frame)
 print(json.dumps(frames))
 "#;
@@ -168,6 +177,42 @@ fn the_joint_bar_is_one_part_and_the_envelope_holds_the_history_peak() {
         assert_eq!(sets.len(), model.elsets.len(), "{sets:?}");
         // The .pvd names the ids too.
         assert!(pvd.contains(&format!("{bar} = JOINTBAR")), "{pvd}");
+    }
+
+    // U_DEFORMABLE: U on the track's nodes (bit for bit), 0 on the wheel's, which have
+    // travelled metres by the last frame.
+    let last = frames.last().unwrap();
+    let (u, ud) = (floats(&last["U"]), floats(&last["U_DEFORMABLE"]));
+    let ids = ints(&last["node_id"]);
+    let wheel_nodes: Vec<i64> = model
+        .elsets
+        .iter()
+        .filter(|(name, _)| name.starts_with("RIM-"))
+        .flat_map(|(_, set)| set.members.iter())
+        .flat_map(|&e| model.elements[e].nodes.iter())
+        .chain(model.nsets["WHEEL"].members.iter())
+        .map(|&n| model.nodes[n].label as i64)
+        .collect();
+    let bar_nodes: Vec<i64> = model.elsets["JOINTBAR"]
+        .members
+        .iter()
+        .flat_map(|&e| model.elements[e].nodes.iter())
+        .map(|&n| model.nodes[n].label as i64)
+        .collect();
+    assert!(!wheel_nodes.is_empty() && !bar_nodes.is_empty());
+    for (p, id) in ids.iter().enumerate() {
+        let (a, b) = (&u[3 * p..3 * p + 3], &ud[3 * p..3 * p + 3]);
+        if wheel_nodes.contains(id) {
+            assert!(
+                a[0].abs() > 1.0 && b == [0.0; 3],
+                "wheel node {id}: U {a:?}, U_DEFORMABLE {b:?}"
+            );
+        } else if bar_nodes.contains(id) {
+            assert!(
+                a == b && a[1] < 0.0,
+                "joint-bar node {id}: U {a:?}, U_DEFORMABLE {b:?}"
+            );
+        }
     }
 
     // The envelope: one frame per step at the step's end; its joint-bar peak is the

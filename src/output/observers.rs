@@ -134,6 +134,28 @@ pub struct FrameObserver {
     vtk: VtkSeries,
     /// What the current step's field output asks for.
     pub selection: FieldSelection,
+    /// The nodes of the deformable structure ([`structure_nodes`]), found at the first
+    /// frame; None before it.
+    structure: Option<Vec<bool>>,
+}
+
+/// The nodes of the deformable structure: those of a continuum or beam element that is not
+/// part of a rigid body (an element all of whose nodes move with one). The others (rigid
+/// wheels, point masses, the vehicle's suspension nodes) travel with the vehicle; a rigid
+/// link between two deformable parts (a bolt) leaves their nodes in the structure.
+fn structure_nodes(e: &Engine) -> Vec<bool> {
+    use crate::model::ElementType::{B21, B31, C3D8, C3D8R, CPS4R};
+    let mut on = vec![false; e.node_count()];
+    for (i, t) in e.mesh.element_type.iter().enumerate() {
+        let nodes = e.mesh.element_nodes(i);
+        let rigid = nodes.iter().all(|&n| e.rigid_of_node[n as usize].is_some());
+        if matches!(t, C3D8R | C3D8 | CPS4R | B21 | B31) && !rigid {
+            for &n in nodes {
+                on[n as usize] = true;
+            }
+        }
+    }
+    on
 }
 
 impl FrameObserver {
@@ -149,6 +171,7 @@ impl FrameObserver {
         Ok(FrameObserver {
             vtk: VtkSeries::new(dir, job, mesh)?,
             selection: FieldSelection::default(),
+            structure: None,
         })
     }
 
@@ -184,6 +207,20 @@ impl Observer for FrameObserver {
                 NodeQuantity::RM => ("RM", &st.rm),
             };
             point_data.push((name, flat(data)));
+            // U_DEFORMABLE: U of the structure only, 0 on what travels with the vehicle, so
+            // that colouring and warping show the track's millimetres, not the wheel's metres
+            // of travel; written when the model has such nodes.
+            if *q == NodeQuantity::U {
+                let structure = self.structure.get_or_insert_with(|| structure_nodes(e));
+                if structure.iter().any(|on| !on) {
+                    let u =
+                        st.u.iter()
+                            .zip(structure.iter())
+                            .flat_map(|(u, &on)| if on { *u } else { [0.0; 3] })
+                            .collect();
+                    point_data.push(("U_DEFORMABLE", u));
+                }
+            }
         }
         let values: Vec<_> = (0..e.element_count())
             .into_par_iter()
