@@ -536,7 +536,7 @@ fn unsupported_contact_output_variables() {
     assert!(m.steps[0].history_outputs[0].contact.is_empty());
     assert!(m.warnings.iter().any(|w| w.starts_with("bad.inp:25:")
         && w.contains(
-            "CDISP, CFORCE, CSTRESS not available in railfe, skipped (available: CFN, CFS, CPRESS)"
+            "CDISP, CFORCE, CSTRESS not available in railfe, skipped (available: CFN, CFS, CPRESS, COPEN)"
         )));
     fails(
         &step("*Output, history\n*Contact Output, cpset=Int-9\nCFN\n"),
