@@ -380,6 +380,7 @@ impl<'a> Runner<'a> {
             &self.opts.out_dir,
             &self.opts.job,
             &self.engine.mesh,
+            crate::output::parts::CellGroups::of(self.model),
             &table,
         )?;
         for w in &modes.warnings {

@@ -35,7 +35,8 @@ fn run(deck: &str, n: usize, dir: &Path, job: &str) -> (Modes, Vec<PathBuf>) {
         participation: &modes.participation,
         effective_mass: &modes.effective_mass,
     };
-    let files = railfe::output::modes::write_modes(dir, job, &engine.mesh, &table).unwrap();
+    let groups = railfe::output::parts::CellGroups::of(&model);
+    let files = railfe::output::modes::write_modes(dir, job, &engine.mesh, groups, &table).unwrap();
     (modes, files)
 }
 
@@ -133,7 +134,15 @@ fn c3d8r_cantilever_deck_gives_bending_and_axial_modes_and_writes_them() {
         assert!((row[5] - modes.effective_mass[i][0]).abs() <= 1e-12 * free);
     }
     for k in 1..=12 {
-        assert!(dir.join(format!("bar_mode_{k:04}.vtu")).exists());
+        let frame = dir.join(format!("bar_mode_{k:04}.vtu"));
+        // Each mode frame tags its cells with the part, as the run's frames do (the one
+        // solid section's elements: part 0).
+        let text = std::fs::read_to_string(&frame).unwrap();
+        assert!(
+            text.contains("Name=\"PART\"") && text.contains("PART_NAMES"),
+            "{}",
+            frame.display()
+        );
     }
     let pvd = std::fs::read_to_string(dir.join("bar_modes.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 12);

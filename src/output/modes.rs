@@ -4,12 +4,14 @@
 //!   participation_z,effective_mass_x,effective_mass_y,effective_mass_z`, one row per mode
 //!   (modes mass-normalised, so the effective mass is the participation factor squared).
 //! - `<dir>/<job>_mode_0001.vtu`, ...: one VTK frame per mode on the model's mesh, point
-//!   arrays `MODE` (translations) and `MODE_ROT` (rotations, zero at nodes without them).
+//!   arrays `MODE` (translations) and `MODE_ROT` (rotations, zero at nodes without them),
+//!   and the cells' `PART` and `SET_<name>` arrays as in the run's frames.
 //! - `<dir>/<job>_modes.pvd`: the collection; the timestep of mode k is k (not its
 //!   frequency: repeated frequencies of symmetric structures would collide), so ParaView's
 //!   time slider steps through the modes; the frequency is in the table and in each frame's
 //!   `FREQUENCY` field (one value per point, constant).
 
+use super::parts::CellGroups;
 use super::vtk::{Field, VtkSeries};
 use super::{other_error, write_atomically};
 use crate::engine::Mesh;
@@ -29,12 +31,14 @@ pub struct ModeTable<'a> {
     pub effective_mass: &'a [[f64; 3]],
 }
 
-/// Write the frequency table, one frame per mode and their collection. Returns the paths
-/// written: the table, the frames in mode order, then the collection.
+/// Write the frequency table, one frame per mode and their collection, the cells tagged
+/// with `groups` (`CellGroups::of` the model). Returns the paths written: the table, the
+/// frames in mode order, then the collection.
 pub fn write_modes(
     dir: &Path,
     job: &str,
     mesh: &Mesh,
+    groups: CellGroups,
     modes: &ModeTable,
 ) -> Result<Vec<PathBuf>, Error> {
     std::fs::create_dir_all(dir)
@@ -44,7 +48,9 @@ pub fn write_modes(
     // The series writes <job>_mode_NNNNN.vtu (numbered from 0) and its own .pvd; frames are
     // renamed to the mode numbers and the collection rewritten below.
     let series_job = format!("{job}_mode");
-    let mut series = VtkSeries::new(dir, &series_job, super::vtk::Mesh::of(mesh))?;
+    let mut frame_mesh = super::vtk::Mesh::of(mesh);
+    frame_mesh.groups = groups;
+    let mut series = VtkSeries::new(dir, &series_job, frame_mesh)?;
     let n_points = mesh.node_count();
     let mut frames = Vec::new();
     for (k, (shape, rotation)) in modes.shapes.iter().zip(modes.rotations).enumerate() {
