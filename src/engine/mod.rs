@@ -14,6 +14,7 @@ pub mod amplitude;
 pub mod block;
 pub mod blocks;
 pub mod boundary;
+pub mod equation;
 pub use crate::element::bulk_viscosity;
 pub mod loads;
 pub mod prepare;
@@ -177,6 +178,8 @@ pub struct Engine {
     pub rigid_of_node: Vec<Option<u32>>,
     /// Tied slave nodes and their masters.
     pub ties: tie::TieSet,
+    /// `*Equation` constraints, resolved to independent dofs.
+    pub equations: equation::EquationSet,
     /// Contact pairs as configured (their state is in `State::contact`).
     pub contact: crate::contact::ContactSet,
     /// Things preparation noticed and accepted (untied slave nodes, ...).

@@ -46,13 +46,6 @@ fn materials(model: &Model) -> Result<(Vec<Law>, Vec<MaterialConstants>), DeckEr
 /// Build the engine of a model and the state a run starts from. Errors point at the deck
 /// line of the offending element, section or material.
 pub fn prepare(model: &Model) -> Result<(Engine, State), DeckError> {
-    if let Some(eq) = model.equations.first() {
-        return Err(DeckError::new(
-            eq.origin.clone(),
-            Some("*Equation"),
-            "linear constraint equations are read but not yet applied by the engine",
-        ));
-    }
     let n_nodes = model.nodes.len();
     let mut x0: Vec<[f64; 3]> = model.nodes.iter().map(|n| n.x).collect();
     // Ties first: adjusted slave nodes move (strain-free) before any geometry is built.
@@ -116,7 +109,23 @@ pub fn prepare(model: &Model) -> Result<(Engine, State), DeckError> {
 
     ties.transfer_mass(&mut lump.mass);
     let (rigid, rigid_of_node) = rigid_bodies(model, &x0, planar, &mut lump)?;
-    check_masses(model, &lump, &rigid_of_node, &ties.slaves, &slots)?;
+    let equations = super::equation::EquationSet::build(model, |n| {
+        if rigid_of_node[n].is_some() {
+            Some("moves with a rigid body, kinematic coupling or MPC")
+        } else if ties.slaves.contains(&(n as u32)) {
+            Some("is a tied slave node")
+        } else {
+            None
+        }
+    })?;
+    check_masses(
+        model,
+        &lump,
+        &rigid_of_node,
+        &ties.slaves,
+        &slots,
+        &equations,
+    )?;
 
     // The slab: every block's slots in block order (`blocks::builders` fixes it).
     let mut slab_nodes = Vec::new();
@@ -158,6 +167,7 @@ pub fn prepare(model: &Model) -> Result<(Engine, State), DeckError> {
         rigid,
         rigid_of_node,
         ties,
+        equations,
         contact,
         warnings,
         x0,
@@ -287,11 +297,13 @@ fn rigid_bodies(
             lump.mass[n] = 0.0;
             lump.inertia[n] = [0.0; 3];
         }
-        if props.mass <= 0.0 {
+        // ABAQUS/Explicit accepts a massless body whose motion is prescribed in full: it
+        // never needs its mass (its accelerations are the prescribed ones).
+        if props.mass <= 0.0 && !fully_prescribed(model, r, planar) {
             return Err(err(
                 &rb.origin,
                 format!(
-                    "rigid body with reference node {} has no mass: put a *Mass on its reference node",
+                    "rigid body with reference node {} has no mass: put a *Mass on its reference node, or prescribe all its dofs",
                     model.node_name(r)
                 ),
             ));
@@ -305,6 +317,24 @@ fn rigid_bodies(
         });
     }
     Ok((bodies, owner))
+}
+
+/// Whether every dof of a rigid body's reference node (1, 2, 6 in planar models, 1-6 in
+/// 3D) is prescribed at model level or in every step.
+fn fully_prescribed(model: &Model, node: usize, planar: bool) -> bool {
+    let dofs: &[u8] = if planar {
+        &[1, 2, 6]
+    } else {
+        &[1, 2, 3, 4, 5, 6]
+    };
+    let held = |list: &[crate::model::Boundary], d: u8| {
+        list.iter()
+            .any(|b| b.nodes.contains(&node) && b.first_dof <= d && b.last_dof >= d)
+    };
+    dofs.iter().all(|&d| {
+        held(&model.boundaries, d)
+            || (!model.steps.is_empty() && model.steps.iter().all(|s| held(&s.boundaries, d)))
+    })
 }
 
 /// Kinematic couplings on all dofs and BEAM/TIE MPCs make their nodes move rigidly with a
@@ -392,6 +422,7 @@ fn check_masses(
     rigid_of_node: &[Option<u32>],
     tied: &[u32],
     slots: &[Option<Slot>],
+    equations: &super::equation::EquationSet,
 ) -> Result<(), DeckError> {
     let mut connected: Vec<Option<usize>> = vec![None; model.nodes.len()];
     for (e, el) in model.elements.iter().enumerate() {
@@ -419,7 +450,25 @@ fn check_masses(
         };
         let always_held = held(&model.boundaries)
             || (!model.steps.is_empty() && model.steps.iter().all(|s| held(&s.boundaries)));
-        if !always_held {
+        // Dof by dof: a translation an equation gives mass to (or eliminates, with a
+        // massive master), or one that every step prescribes.
+        let dof_held = |d: u8| {
+            let one = |b: &crate::model::Boundary| {
+                b.nodes.contains(&n) && b.first_dof <= d && b.last_dof >= d
+            };
+            model.boundaries.iter().any(one)
+                || (!model.steps.is_empty()
+                    && model.steps.iter().all(|s| s.boundaries.iter().any(one)))
+        };
+        let by_equations = !equations.is_empty()
+            && (1..=if planar { 2u8 } else { 3 }).all(|d| {
+                dof_held(d)
+                    || ((equations.master(n, (d - 1) as usize).is_some()
+                        || equations.dependent_index(n, (d - 1) as usize).is_some())
+                        && equations.effective_mass(n, (d - 1) as usize, &lump.mass, &lump.inertia)
+                            > 0.0)
+            });
+        if !always_held && !by_equations {
             return Err(err(
                 &model.elements[e].origin,
                 format!(

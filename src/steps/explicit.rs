@@ -225,6 +225,27 @@ pub fn accelerations(
     let st = &mut state.nodal;
     setup.loads.apply(t, t0 + t, &mut st.f_ext, &mut st.m_ext);
     engine.ties.transfer_force(&st.f_ext, &mut st.f_int);
+    if !engine.equations.is_empty() {
+        let mass = if state.mass_scaling.node_mass.is_empty() {
+            &engine.mass
+        } else {
+            &state.mass_scaling.node_mass
+        };
+        let (inertia, alpha, global) =
+            (&engine.inertia, &engine.damping_alpha, setup.global_damping);
+        let (v, vr) = (&st.v, &st.vr);
+        engine.equations.transfer_force(
+            &st.f_ext,
+            &mut st.f_int,
+            &st.m_ext,
+            &mut st.m_int,
+            |n, d| {
+                let m = crate::engine::equation::EquationSet::own_mass(mass, inertia, n, d);
+                let vel = if d < 3 { v[n][d] } else { vr[n][d - 3] };
+                (alpha[n] + global) * m * vel
+            },
+        );
+    }
     {
         let rot = engine.has_rotations;
         let mass = if state.mass_scaling.node_mass.is_empty() {
@@ -272,6 +293,9 @@ pub fn accelerations(
             });
     }
     let global = setup.global_damping;
+    if !engine.equations.is_empty() {
+        equation_masters(engine, state, ws, global, dt_avg);
+    }
     let rigid = rigid_accelerations(
         engine,
         state,
@@ -289,7 +313,54 @@ pub fn accelerations(
         [t, t0, dt, dt_avg],
     );
     engine.ties.interpolate(&mut ws.v_next, &mut state.nodal.a);
+    if !engine.equations.is_empty() {
+        let st = &mut state.nodal;
+        engine
+            .equations
+            .interpolate(&mut ws.v_next, &mut st.a, &mut ws.vr_next, &mut st.ar);
+    }
     nodal_energies(engine, state, ws, global, dt_avg, rigid)
+}
+
+/// The independent dofs of `*Equation`s: integrated with their own mass and their
+/// dependents' shares (the force shares are already in f_int, `EquationSet::transfer_force`).
+fn equation_masters(
+    engine: &Engine,
+    state: &mut State,
+    ws: &mut Workspace,
+    global_damping: f64,
+    dt_avg: f64,
+) {
+    let eqs = &engine.equations;
+    let mass = if state.mass_scaling.node_mass.is_empty() {
+        &engine.mass
+    } else {
+        &state.mass_scaling.node_mass
+    };
+    let st = &mut state.nodal;
+    for (m, &(n, d)) in eqs.masters.iter().enumerate() {
+        let (n, d) = (n as usize, d as usize);
+        let total = eqs.master_mass(m, mass, &engine.inertia);
+        let own = crate::engine::equation::EquationSet::own_mass(mass, &engine.inertia, n, d);
+        let alpha = engine.damping_alpha[n] + global_damping;
+        let (f, vel) = if d < 3 {
+            (st.f_ext[n][d] - st.f_int[n][d], st.v[n][d])
+        } else {
+            (st.m_ext[n][d - 3] - st.m_int[n][d - 3], st.vr[n][d - 3])
+        };
+        let acc = if total > 0.0 {
+            (f - alpha * own * vel) / total
+        } else {
+            0.0
+        };
+        if d < 3 {
+            st.a[n][d] = acc;
+            ws.v_next[n][d] = vel + dt_avg * acc;
+        } else {
+            st.ar[n][d - 3] = acc;
+            ws.vr_next[n][d - 3] = vel + dt_avg * acc;
+        }
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -408,6 +479,11 @@ fn prescribe(
         let d = c.dof as usize;
         let (rot, k) = (d >= 3, d % 3);
         let alpha = e.damping_alpha[n] + global_damping;
+        // An equation's independent dof carries its dependents' inertia too.
+        let m_eq = e
+            .equations
+            .master(n, d)
+            .map(|m| e.equations.master_mass(m, mass, &e.inertia));
         let (v_old, u_now, m, f) = if rot {
             (
                 st.vr[n][k],
@@ -434,7 +510,7 @@ fn prescribe(
         } else {
             0.0
         };
-        let reaction = m * acc - f;
+        let reaction = m_eq.unwrap_or(m) * acc - f;
         if rot {
             ws.vr_next[n][k] = target;
             st.ar[n][k] = acc;

@@ -320,6 +320,9 @@ impl DofMap {
                 if fixed[n][c as usize] {
                     continue;
                 }
+                if engine.equations.dependent_index(n, c as usize).is_some() {
+                    continue; // an *Equation expresses it (below)
+                }
                 map.expr[6 * n + c as usize] = vec![(map.count as u32, 1.0)];
                 map.owner.push((n as u32, c));
                 map.count += 1;
@@ -383,6 +386,16 @@ impl DofMap {
                 }
                 map.expr[6 * s + c as usize] = e;
             }
+        }
+        // *Equation dependents: u_s = sum w_j u_j over independent dofs (resolved by the
+        // engine; their masters are neither rigid members nor tie slaves).
+        let eqs = &engine.equations;
+        for (i, &(s, sd)) in eqs.dependent.iter().enumerate() {
+            let mut e = Vec::new();
+            for &(n, d, w) in &eqs.terms[i] {
+                map.add_scaled(&mut e, 6 * n as usize + d as usize, w);
+            }
+            map.expr[6 * s as usize + sd as usize] = e;
         }
         Ok(map)
     }
@@ -494,6 +507,19 @@ fn assemble(engine: &Engine, model: &Model, map: &DofMap, warnings: &mut Vec<Str
         } else {
             engine.inertia[n][(c - 3) as usize]
         };
+    }
+    // *Equation dependents' mass, lumped on their masters as the explicit step does.
+    let eqs = &engine.equations;
+    for (m, &(n, d)) in eqs.masters.iter().enumerate() {
+        if let [(p, _)] = map.expr[6 * n as usize + d as usize][..] {
+            let own = crate::engine::equation::EquationSet::own_mass(
+                &engine.mass,
+                &engine.inertia,
+                n as usize,
+                d as usize,
+            );
+            mass_diag[p as usize] += eqs.master_mass(m, &engine.mass, &engine.inertia) - own;
+        }
     }
     let mut blocks = Vec::new();
     for body in &engine.rigid {

@@ -41,6 +41,17 @@ impl FamilyBuilder for Builder {
                 }
                 _ => return Err(ctx.needs(e, "a *Rotary Inertia on its elset")),
             },
+            ElementType::R2D2 | ElementType::R3D4 if !ctx.in_rigid[e] => {
+                return Err(DeckError::new(
+                    el.origin.clone(),
+                    Some("*Element"),
+                    format!(
+                        "rigid element {} ({}) is outside any *Rigid Body: it has no mass and nothing moves it; name its elset in a *Rigid Body, elset=",
+                        ctx.model.element_name(e),
+                        el.etype.name()
+                    ),
+                ))
+            }
             ElementType::R2D2 | ElementType::R3D4 => {
                 let extent = *self.extent.get_or_insert_with(|| model_extent(ctx.x0));
                 refuse_degenerate_facet(e, ctx, extent)?
