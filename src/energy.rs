@@ -3,6 +3,14 @@
 //! ETOTAL = ALLKE + ALLIE + ALLVD + ALLFD - ALLWK stays constant in a correct run, where
 //! ALLIE = ALLSE + ALLPD + ALLAE (strain, plastic dissipation, hourglass).
 
+/// An energy-balance error (|ETOTAL drift| over the largest energy in play) above this,
+/// for ten consecutive states (`run.rs`), makes the results suspect: the run says so
+/// loudly, on the terminal and in `<job>.msg`, when it happens and at the end. (ABAQUS's
+/// guidance is a drift of a few per cent; a run that is slowly going unstable, such as a
+/// damped oscillator run above its damped stability limit, crosses 10 % long before the
+/// blow-up bound stops it.)
+pub const ENERGY_ERROR_LIMIT: f64 = 0.10;
+
 /// Energy terms, as ABAQUS names them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Energy {

@@ -54,7 +54,11 @@ pub fn step_increment(
 ) -> Result<StepIncrement, DeckError> {
     let refuse = |message: String| DeckError::new(step.origin.clone(), Some("*Dynamic"), message);
     let fixed = step.explicit.fixed_increment;
-    let dt = fixed.unwrap_or(safety * stable.dt);
+    // The 4th field of the data line caps the automatic increment (ABAQUS: "maximum
+    // time increment allowed"); a fixed increment is used as given.
+    let dt = fixed.unwrap_or_else(|| {
+        (safety * stable.dt).min(step.explicit.max_increment.unwrap_or(f64::INFINITY))
+    });
     if !dt.is_finite() {
         return Err(refuse(
             "no element limits the stable time increment (the model has only rigid bodies, point masses or contacts): give the increment with *Dynamic, Explicit, direct user control".into(),
@@ -130,7 +134,7 @@ pub fn check(model: &Model, safety: f64, allow_unstable: bool) -> Result<Preflig
         // reference configuration here).
         let scaling = crate::steps::mass_scaling::start_step(&engine, &mut state, step);
         let bulk = step.explicit.bulk_viscosity;
-        let stable = time_increment::elements(&engine, &state, bulk, true);
+        let stable = time_increment::elements(&engine, &state, bulk, true, step.global_damping);
         let mut plan = step_increment(step, stable, safety, allow_unstable)?;
         plan.mass_scaling = scaling.describe(&step.name, engine.total_mass());
         plan.smallest = time_increment::smallest(&engine, &state, bulk, SMALLEST);

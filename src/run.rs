@@ -15,6 +15,7 @@
 //! ([`crate::output::lock`]).
 
 use crate::energy::Energy;
+use crate::energy::ENERGY_ERROR_LIMIT;
 use crate::engine::time_increment::{self, StableIncrement};
 use crate::engine::{Engine, Workspace};
 use crate::error::{Error, RunError};
@@ -184,7 +185,13 @@ pub fn first_step_increment(
     safety: f64,
 ) -> Option<(f64, StableIncrement)> {
     let step = model.steps.first()?;
-    let s = time_increment::elements(engine, state, step.explicit.bulk_viscosity, true);
+    let s = time_increment::elements(
+        engine,
+        state,
+        step.explicit.bulk_viscosity,
+        true,
+        step.global_damping,
+    );
     Some((step.explicit.fixed_increment.unwrap_or(safety * s.dt), s))
 }
 
@@ -204,6 +211,10 @@ struct Runner<'a> {
     started: Instant,
     /// The last restart point written by this run (or the one it continued from).
     restart_point: Option<PathBuf>,
+    /// Consecutive states whose energy-balance error exceeded [`ENERGY_ERROR_LIMIT`], and
+    /// whether the run has said so.
+    energy_over: u32,
+    energy_warned: bool,
     _lock: OutputLock,
 }
 
@@ -275,6 +286,8 @@ impl<'a> Runner<'a> {
             progress: None,
             started: Instant::now(),
             restart_point,
+            energy_over: 0,
+            energy_warned: false,
             _lock: lock,
         })
     }
@@ -436,7 +449,8 @@ impl<'a> Runner<'a> {
             }
         }
         let bulk = step.explicit.bulk_viscosity;
-        let controlling = time_increment::elements(&self.engine, &self.state, bulk, true);
+        let controlling =
+            time_increment::elements(&self.engine, &self.state, bulk, true, step.global_damping);
         let plan = crate::preflight::step_increment(
             step,
             controlling,
@@ -462,7 +476,8 @@ impl<'a> Runner<'a> {
         for w in &plan.warnings {
             self.warn(w)?;
         }
-        let structural = time_increment::elements(&self.engine, &self.state, bulk, false);
+        let structural =
+            time_increment::elements(&self.engine, &self.state, bulk, false, step.global_damping);
         let c = &mut self.state.clock;
         c.in_step = true;
         c.dt_stable = dt_stable;
@@ -574,7 +589,9 @@ impl<'a> Runner<'a> {
             let dt = if last {
                 0.0
             } else {
-                self.increment_now(fixed).min(remaining)
+                self.increment_now(fixed)
+                    .min(step.explicit.max_increment.unwrap_or(f64::INFINITY))
+                    .min(remaining)
             };
             let snapshot = explicit::accelerations(
                 &self.engine,
@@ -586,6 +603,7 @@ impl<'a> Runner<'a> {
                 dt,
             );
             let err = self.balance(&snapshot);
+            self.watch_energy_error(step, err, t0 + t, inc)?;
             let mut write_history = false;
             let mut write_field = false;
             for (k, s) in all.iter_mut().enumerate() {
@@ -664,6 +682,11 @@ impl<'a> Runner<'a> {
                     dt: clock.dt_structural,
                     element: None,
                 };
+                let alpha = time_increment::damping_alpha(&self.engine, step.global_damping);
+                let c = StableIncrement {
+                    dt: time_increment::damped(c.dt, alpha),
+                    ..c
+                };
                 clock.dt_stable = self.opts.safety_factor * c.min(structural).dt;
             }
             let step_increments = self.state.clock.step_increments;
@@ -674,7 +697,13 @@ impl<'a> Runner<'a> {
                 step_increments,
             ) && !fixed
             {
-                let c = time_increment::elements(&self.engine, &self.state, bulk, true);
+                let c = time_increment::elements(
+                    &self.engine,
+                    &self.state,
+                    bulk,
+                    true,
+                    step.global_damping,
+                );
                 self.state.clock.dt_stable = self.opts.safety_factor * c.dt;
             }
             if self.state.clock.step_increments.is_multiple_of(256) {
@@ -750,6 +779,36 @@ impl<'a> Runner<'a> {
             .max_drift
             .max((snapshot.etotal() - b.etotal0.unwrap_or(0.0)).abs());
         err
+    }
+
+    /// Warn once, loudly, when the energy-balance error stays above the limit.
+    fn watch_energy_error(
+        &mut self,
+        step: &Step,
+        err: f64,
+        time: f64,
+        inc: u64,
+    ) -> Result<(), Error> {
+        if err > ENERGY_ERROR_LIMIT && err.is_finite() {
+            self.energy_over += 1;
+        } else {
+            self.energy_over = 0;
+        }
+        if self.energy_over >= BLOW_UP_STATES && !self.energy_warned {
+            self.energy_warned = true;
+            let message = format!(
+                "ENERGY BALANCE ERROR {:.1} % (over {:.0} %) in step {} at t = {time:.6e} s, increment {inc}: the results are not trustworthy; look for a time increment above the stable limit (damping, fixed increments), a blow-up starting, or loads and contacts the balance cannot see",
+                100.0 * err,
+                100.0 * ENERGY_ERROR_LIMIT,
+                step.name
+            );
+            // Shown even with --quiet: it is the one line a user must not miss.
+            if self.opts.quiet {
+                eprintln!("railfe: warning: {message}");
+            }
+            self.warn(&message)?;
+        }
+        Ok(())
     }
 
     /// Show a warning (unless quiet) and record it in `<job>.msg`.

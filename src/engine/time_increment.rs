@@ -76,7 +76,25 @@ pub fn node_mass(engine: &Engine, state: &State, node: usize, n: [f64; 3]) -> f6
             f64::INFINITY
         };
     }
-    let m = node_masses(&engine.mass, state)[node];
+    let masses = node_masses(&engine.mass, state);
+    let eqs = &engine.equations;
+    if !eqs.is_empty()
+        && (0..3).any(|d| eqs.master(node, d).is_some() || eqs.dependent_index(node, d).is_some())
+    {
+        // Dof by dof: an equation's dofs move with their dependents or masters.
+        let inv: f64 = (0..3)
+            .map(|d| {
+                let m = eqs.effective_mass(node, d, masses, &engine.inertia);
+                if m > 0.0 {
+                    n[d] * n[d] / m
+                } else {
+                    0.0
+                }
+            })
+            .sum();
+        return if inv > 0.0 { 1.0 / inv } else { f64::INFINITY };
+    }
+    let m = masses[node];
     if m > 0.0 {
         m
     } else {
@@ -88,7 +106,9 @@ pub fn node_mass(engine: &Engine, state: &State, node: usize, n: [f64; 3]) -> f6
 /// (necessarily fixed) nodes; mass scaling included.
 pub fn lumped_node_mass(engine: &Engine, state: &State, node: usize) -> f64 {
     if let Some(b) = engine.rigid_of_node[node] {
-        return engine.rigid[b as usize].props.mass;
+        // A massless body moves as prescribed: nothing it touches can move it.
+        let m = engine.rigid[b as usize].props.mass;
+        return if m > 0.0 { m } else { f64::INFINITY };
     }
     let m = node_masses(&engine.mass, state)[node];
     if m > 0.0 {
@@ -98,9 +118,45 @@ pub fn lumped_node_mass(engine: &Engine, state: &State, node: usize) -> f64 {
     }
 }
 
-/// The smallest stable increment of the blocks now: all of them (`all`), or only those
-/// whose limit does not follow the deforming mesh (`!all`: beams, connectors).
-pub fn elements(engine: &Engine, state: &State, bulk: (f64, f64), all: bool) -> StableIncrement {
+/// The central-difference limit with mass-proportional damping alpha (1/s): for the
+/// highest mode omega = 2 / dt of the undamped limit dt, zeta = alpha / (2 omega) and the
+/// limit is (2 / omega)(sqrt(1 + zeta^2) - zeta) (ABAQUS Analysis User's Guide, "Explicit
+/// dynamic analysis", the stability limit with damping). The same dt without damping.
+pub fn damped(dt: f64, alpha: f64) -> f64 {
+    if alpha <= 0.0 || !dt.is_finite() {
+        return dt;
+    }
+    let zeta = 0.25 * alpha * dt;
+    // sqrt(1 + z^2) - z written without cancellation.
+    dt / ((1.0 + zeta * zeta).sqrt() + zeta)
+}
+
+/// The largest mass-proportional damping of any node in a step with `*Global Damping`
+/// alpha `global`: the damping the increment must allow for (conservative: the fastest
+/// element and the most damped node are taken to meet).
+pub fn damping_alpha(engine: &Engine, global: f64) -> f64 {
+    engine.damping_alpha.iter().fold(0.0f64, |a, &b| a.max(b)) + global.max(0.0)
+}
+
+/// The smallest stable increment of the blocks now, with the step's damping
+/// (`global_damping`, the `*Global Damping` alpha, plus the materials'): all of them
+/// (`all`), or only those whose limit does not follow the deforming mesh (`!all`: beams,
+/// connectors).
+pub fn elements(
+    engine: &Engine,
+    state: &State,
+    bulk: (f64, f64),
+    all: bool,
+    global_damping: f64,
+) -> StableIncrement {
+    let s = undamped(engine, state, bulk, all);
+    StableIncrement {
+        dt: damped(s.dt, damping_alpha(engine, global_damping)),
+        ..s
+    }
+}
+
+fn undamped(engine: &Engine, state: &State, bulk: (f64, f64), all: bool) -> StableIncrement {
     let node_mass = |n: usize, dir: [f64; 3]| node_mass(engine, state, n, dir);
     let ctx = DtContext {
         x0: &engine.x0,

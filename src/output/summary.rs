@@ -236,6 +236,14 @@ pub fn print_summary(summary: &Summary) -> String {
         "  energy    max balance error {:.3e}",
         s.max_energy_error
     );
+    if s.max_energy_error > crate::energy::ENERGY_ERROR_LIMIT {
+        let _ = writeln!(
+            out,
+            "  WARNING   the energy balance error {:.1} % is over {:.0} %: the results are not trustworthy (see <job>.msg)",
+            100.0 * s.max_energy_error,
+            100.0 * crate::energy::ENERGY_ERROR_LIMIT
+        );
+    }
     if let Some(c) = &s.contact {
         let _ = writeln!(
             out,

@@ -195,6 +195,10 @@ pub struct DashpotBlock {
     pub elements: Vec<usize>,
     pub conn: Vec<[u32; 2]>,
     pub coefficient: Vec<f64>,
+    /// Total stiffness of the SPRINGA elements between the same two nodes: a spring and a
+    /// dashpot in parallel are one damped oscillator, whose central-difference limit is
+    /// below either element's alone.
+    pub parallel_stiffness: Vec<f64>,
 }
 
 impl ElementBlock for DashpotBlock {
@@ -232,7 +236,14 @@ impl ElementBlock for DashpotBlock {
 
     fn stable_increment(&self, i: usize, _st: &DashpotState, ctx: &DtContext) -> f64 {
         let (m1, m2) = masses(&self.conn[i], ctx);
-        connector::dashpot_stable_time_increment(self.coefficient[i], m1, m2)
+        // With a parallel spring: the damped oscillator's limit
+        // (2 / omega)(sqrt(1 + zeta^2) - zeta), zeta = c / (2 m omega).
+        connector::spring_dashpot_stable_time_increment(
+            self.parallel_stiffness[i],
+            self.coefficient[i],
+            m1,
+            m2,
+        )
     }
 
     /// A dashpot has no stiffness.
@@ -297,6 +308,24 @@ impl FamilyBuilder for SpringBuilder {
 #[derive(Default)]
 pub struct DashpotBuilder {
     block: DashpotBlock,
+    /// Spring stiffness summed per node pair (smaller node first), taken at the first
+    /// dashpot.
+    springs: Option<std::collections::HashMap<(usize, usize), f64>>,
+}
+
+/// The SPRINGA stiffness between each pair of nodes (outside rigid bodies).
+fn springs_by_pair(ctx: &BuildContext) -> std::collections::HashMap<(usize, usize), f64> {
+    let mut out = std::collections::HashMap::new();
+    for (e, el) in ctx.model.elements.iter().enumerate() {
+        if el.etype != ElementType::SPRINGA || ctx.in_rigid[e] || el.nodes.len() != 2 {
+            continue;
+        }
+        if let Some(Property::Spring { stiffness }) = ctx.property(e) {
+            let (a, b) = (el.nodes[0].min(el.nodes[1]), el.nodes[0].max(el.nodes[1]));
+            *out.entry((a, b)).or_insert(0.0) += stiffness.max(0.0);
+        }
+    }
+    out
 }
 
 impl FamilyBuilder for DashpotBuilder {
@@ -311,11 +340,17 @@ impl FamilyBuilder for DashpotBuilder {
         let Some(Property::Dashpot { coefficient }) = ctx.property(e) else {
             return Err(ctx.needs(e, "a *Dashpot property on its elset"));
         };
+        let coefficient = *coefficient;
         line_of_action(e, ctx)?;
+        let springs = self.springs.get_or_insert_with(|| springs_by_pair(ctx));
+        let nodes = &ctx.model.elements[e].nodes;
+        let pair = (nodes[0].min(nodes[1]), nodes[0].max(nodes[1]));
+        let k = springs.get(&pair).copied().unwrap_or(0.0);
         let b = &mut self.block;
         b.elements.push(e);
         b.conn.push(ctx.connectivity(e));
-        b.coefficient.push(*coefficient);
+        b.coefficient.push(coefficient);
+        b.parallel_stiffness.push(k);
         Ok(())
     }
 

@@ -2,7 +2,7 @@
 //! (kernels in `element::hex8`).
 
 use super::continuum::{self, PointState};
-use super::{BuildContext, FamilyBuilder};
+use super::{hourglass_scale, BuildContext, FamilyBuilder};
 use crate::element::hex8::{self, Hex8Geometry};
 use crate::element::hex8_pack::{self, Hex8Element, Hex8Pack, Hex8Parts, Hex8Record};
 use crate::element::lanes::PACK;
@@ -255,7 +255,8 @@ impl FamilyBuilder for Builder {
             return Ok(()); // moves with its rigid body: mass only, no forces
         }
         let elastic = *ctx.laws[mi].elastic();
-        let k_hg = hex8::hourglass_stiffness(&g, elastic.dilatational_modulus(), elastic.shear);
+        let k_hg = hourglass_scale(ctx, e)
+            * hex8::hourglass_stiffness(&g, elastic.dilatational_modulus(), elastic.shear);
         let w = continuum::hex_max_frequency(&g, elastic.lambda, elastic.shear, k_hg, rho);
         let b = &mut self.block;
         b.elements.push(e);

@@ -167,3 +167,11 @@ pub fn builders() -> Vec<Box<dyn FamilyBuilder>> {
         Box::new(truss::Builder::default()),
     ]
 }
+
+/// The factor on an element's hourglass stiffness: the hourglass scale factor of the
+/// `*Section Controls` its `*Solid Section, controls=` names (1 without).
+pub fn hourglass_scale(ctx: &BuildContext, e: usize) -> f64 {
+    ctx.model.elements[e]
+        .property
+        .map_or(1.0, |p| ctx.model.hourglass_scale(p))
+}

@@ -2,7 +2,7 @@
 //! control (kernels in `element::quad4`); sigma_33 stays zero exactly.
 
 use super::continuum::{self, PointState};
-use super::{BuildContext, FamilyBuilder};
+use super::{hourglass_scale, BuildContext, FamilyBuilder};
 use crate::element::lanes::PACK;
 use crate::element::quad4::{self, Quad4Geometry};
 use crate::element::quad4_pack::{self, Quad4Element, Quad4Pack, Quad4Parts, Quad4Record};
@@ -276,7 +276,8 @@ impl FamilyBuilder for Builder {
             return Ok(()); // moves with its rigid body: mass only, no forces
         }
         let elastic = *ctx.laws[mi].elastic();
-        let k_hg = quad4::hourglass_stiffness(&g, elastic.plane_stress_modulus(), elastic.shear, t);
+        let k_hg = hourglass_scale(ctx, e)
+            * quad4::hourglass_stiffness(&g, elastic.plane_stress_modulus(), elastic.shear, t);
         let w = continuum::quad_max_frequency(&g, elastic.young, elastic.poisson, k_hg, t, rho);
         let b = &mut self.block;
         b.elements.push(e);
