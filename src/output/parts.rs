@@ -31,6 +31,11 @@ pub struct CellGroups {
     pub part: Vec<u32>,
     /// (set name as written, 1 per member element, 0 elsewhere), in the model's set order.
     pub sets: Vec<(String, Vec<u8>)>,
+    /// In a deck with `*Instance`s, the part id of every node (model order): its
+    /// instance's part, -1 for the assembly's own nodes. The deck's node labels
+    /// (`NODE_ID`) are instance-local and repeat across instances; `PART` tells them
+    /// apart. Empty without instances.
+    pub point_part: Vec<i32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -94,10 +99,23 @@ impl CellGroups {
                 (s.name.clone(), flags)
             })
             .collect();
+        let point_part = if model.instances.is_empty() {
+            Vec::new()
+        } else {
+            let of_instance: Vec<i32> = (0..model.instances.len())
+                .map(|i| ids.get(&Key::Instance(i)).map_or(-1, |&id| id as i32))
+                .collect();
+            model
+                .nodes
+                .iter()
+                .map(|nd| nd.instance.map_or(-1, |i| of_instance[i]))
+                .collect()
+        };
         CellGroups {
             part_names,
             part,
             sets,
+            point_part,
         }
     }
 

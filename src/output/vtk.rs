@@ -237,6 +237,8 @@ pub struct VtkSeries {
     element_ids: Vec<i64>,
     /// `PART` (empty when the mesh has no groups) and the `SET_<name>` flags.
     part: Vec<i32>,
+    /// The point array `PART` (instances' nodes; empty without instances).
+    point_part: Vec<i32>,
     sets: Vec<(String, Vec<u8>)>,
     /// The `<FieldData>` element every frame carries (empty without groups).
     field_data: String,
@@ -280,6 +282,11 @@ impl VtkSeries {
             node_ids: ids(&mesh.node_ids),
             element_ids: ids(&mesh.element_ids),
             part: mesh.groups.part.iter().map(|&p| p as i32).collect(),
+            point_part: if mesh.groups.point_part.len() == mesh.points.len() {
+                mesh.groups.point_part.clone()
+            } else {
+                Vec::new()
+            },
             sets: mesh
                 .groups
                 .sets
@@ -352,6 +359,20 @@ impl VtkSeries {
         {
             let message = format!("array {} is reserved for the part and set flags", f.name);
             return Err(Error::io(context(), other_error(message)));
+        }
+        if let Some(f) = point_fields.iter().find(|f| f.name == "PART") {
+            let message = format!(
+                "point array {} is reserved for the instance of each node",
+                f.name
+            );
+            return Err(Error::io(context(), other_error(message)));
+        }
+        if !self.point_part.is_empty() {
+            data.point.push(Attribute::DataArray(DataArray {
+                name: "PART".to_string(),
+                elem: ElementType::Generic(1),
+                data: self.point_part.clone().into(),
+            }));
         }
         if !self.part.is_empty() {
             data.cell.push(Attribute::DataArray(DataArray {
