@@ -287,7 +287,7 @@ fn variable_mass_scaling_holds_the_target_as_the_element_shortens() {
         );
         let model = railfe::deck::reader::read_str(&deck, "squeeze.inp").unwrap();
         let (engine, state) = railfe::engine::prepare(&model).unwrap();
-        let dt0 = time_increment::elements(&engine, &state, (0.06, 1.2), true).dt;
+        let dt0 = time_increment::elements(&engine, &state, (0.06, 1.2), true, 0.0).dt;
         let mut opts = railfe::run::RunOptions::new(dir, "squeeze");
         opts.quiet = true;
         let out = railfe::run::run(model, &opts).unwrap();
