@@ -171,12 +171,12 @@ pub const KEYWORDS: &[KeywordSpec] = &[
     read("*Mass", Model, &["ELSET"], ""),
     read("*Rotary Inertia", Model, &["ELSET"], "positive semi-definite tensor"),
     read("*Spring", Model, &["ELSET"], "SPRINGA, linear"),
-    read("*Dashpot", Model, &["ELSET"], "DASHPOTA, linear"),
+    read("*Dashpot", Model, &["ELSET"], "DASHPOTA, linear; in the stable increment with the springs between the same nodes (damped limit)"),
     read(
         "*Rigid Body",
         Model,
         &["REF NODE", "ELSET", "TIE NSET", "PIN NSET"],
-        "",
+        "a body without mass needs every dof of its reference node prescribed; R2D2/R3D4 elements must belong to one",
     ),
     read("*Material", Model, &["NAME"], ""),
     read("*Density", Model, &[], ""),
@@ -235,7 +235,7 @@ pub const KEYWORDS: &[KeywordSpec] = &[
         "*Equation",
         Model,
         &[],
-        "linear constraints: number of terms, then node (or node set), dof, coefficient",
+        "linear constraints: number of terms, then node (or node set), dof, coefficient; the first dof is eliminated (chains resolved) in explicit and *Frequency steps, its mass lumped on the others",
     ),
     read(
         "*Pre-tension Section",
@@ -284,7 +284,7 @@ pub const KEYWORDS: &[KeywordSpec] = &[
         "*Dynamic",
         Step,
         &["EXPLICIT", "DIRECT USER CONTROL", "ELEMENT BY ELEMENT"],
-        "EXPLICIT only; data: [fixed increment], time period, , [maximum increment]",
+        "EXPLICIT only; data: [fixed increment], time period, , [maximum increment: caps the automatic increment]",
     ),
     read(
         "*Frequency",
