@@ -442,8 +442,7 @@ fn output_requests_railfe_cannot_honour_are_skipped_with_one_warning() {
     let f = &s.field_outputs[0];
     assert_eq!(f.node[0].variables, vec!["A", "RF", "U", "V"]);
     assert_eq!(f.element.len(), 1, "the all-skipped request adds nothing");
-    assert_eq!(f.element[0].variables, vec!["PEEQ", "S"]);
-    assert_eq!(f.element[0].deferred, vec!["LE", "PE"]);
+    assert_eq!(f.element[0].variables, vec!["LE", "PE", "PEEQ", "S"]);
     assert_eq!(s.history_outputs[0].energy, vec!["ALLKE"]);
     // one warning per keyword, each with its line
     let expect = [
@@ -452,7 +451,10 @@ fn output_requests_railfe_cannot_honour_are_skipped_with_one_warning() {
             31,
             "DMICRT, EVF, SDV, STATUS not available in railfe, skipped",
         ),
-        (31, "LE, PE: strain output is not written yet"),
+        (
+            31,
+            "LE written as the small strain E (railfe's elements are small-strain: LE = E)",
+        ),
         (33, "SDV, TEMP not available"),
         (36, "ALLHE not available"),
         (38, "DT not available"),

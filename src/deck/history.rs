@@ -290,37 +290,27 @@ fn named_boundary(name: &str) -> Option<&'static [u8]> {
     })
 }
 
-/// Element strains railfe is to write (logarithmic strain equals the small strain in its
-/// small-strain elements): requested ones are kept apart until the element output has them.
-const STRAIN_VARIABLES: &[&str] = &[
-    "LE", "LE11", "LE22", "LE33", "LE12", "LE13", "LE23", "E", "E11", "E22", "E33", "E12", "E13",
-    "E23", "PE", "PE11", "PE22", "PE33", "PE12", "PE13", "PE23",
-];
-
 /// The variables an output request's data lines name (upper case, each once), sorted into
-/// those railfe writes, those it is to write (`deferrable`), and those it skips.
+/// those railfe writes and those it skips.
 #[derive(Default)]
 struct Requested {
     written: Vec<String>,
-    deferred: Vec<String>,
     skipped: Vec<String>,
 }
 
 impl Requested {
     fn any(&self) -> bool {
-        !(self.written.is_empty() && self.deferred.is_empty() && self.skipped.is_empty())
+        !(self.written.is_empty() && self.skipped.is_empty())
     }
 }
 
-fn requested(b: &Block, supported: &[&str], deferrable: &[&str]) -> Requested {
+fn requested(b: &Block, supported: &[&str]) -> Requested {
     let mut r = Requested::default();
     for d in &b.data {
         for f in d.fields.iter().filter(|f| !f.is_empty()) {
             let v = f.to_ascii_uppercase();
             let list = if supported.contains(&v.as_str()) {
                 &mut r.written
-            } else if deferrable.contains(&v.as_str()) {
-                &mut r.deferred
             } else {
                 &mut r.skipped
             };
@@ -334,7 +324,8 @@ fn requested(b: &Block, supported: &[&str], deferrable: &[&str]) -> Requested {
 
 impl Reader {
     /// One warning for the variables of a request railfe does not write, naming the line
-    /// of the keyword (ABAQUS too skips what it cannot write, and says so).
+    /// of the keyword (ABAQUS too skips what it cannot write, and says so), and for a
+    /// logarithmic strain LE, which railfe writes as the small strain.
     fn warn_unwritten(&mut self, b: &Block, r: &Requested, supported: &[&str]) {
         let mut parts = Vec::new();
         if !r.skipped.is_empty() {
@@ -344,10 +335,16 @@ impl Reader {
                 supported.join(", ")
             ));
         }
-        if !r.deferred.is_empty() {
+        let log: Vec<&str> = r
+            .written
+            .iter()
+            .filter(|v| v.starts_with("LE"))
+            .map(|v| v.as_str())
+            .collect();
+        if !log.is_empty() {
             parts.push(format!(
-                "{}: strain output is not written yet (LE will equal the small strain E: railfe's elements are small-strain)",
-                r.deferred.join(", ")
+                "{} written as the small strain E (railfe's elements are small-strain: LE = E)",
+                log.join(", ")
             ));
         }
         if !parts.is_empty() {
@@ -1101,7 +1098,6 @@ impl Reader {
             members,
             variables: vars.iter().map(|v| v.to_string()).collect(),
             reduce: None,
-            deferred: Vec::new(),
             origin: origin.clone(),
         };
         let s = self.step_mut(b)?;
@@ -1162,7 +1158,7 @@ impl Reader {
             b.check_params()?;
             b.choice("DIRECTIONS", &["YES", "NO"], "YES")?;
         }
-        let asked = requested(b, supported, if node { &[] } else { STRAIN_VARIABLES });
+        let asked = requested(b, supported);
         let mut vars = asked.written.clone();
         let preselected = b.value("VARIABLE")?.is_some();
         if preselected {
@@ -1191,13 +1187,12 @@ impl Reader {
             None => (None, (0..self.model.elements.len()).collect()),
         };
         // Nothing left to write: the request was all skipped variables (warned above).
-        let keep = !(vars.is_empty() && asked.deferred.is_empty());
+        let keep = !vars.is_empty();
         let request = OutputRequest {
             set,
             members,
             variables: vars,
             reduce,
-            deferred: asked.deferred,
             origin: b.origin().clone(),
         };
         let s = self.step_mut(b)?;
@@ -1246,7 +1241,7 @@ impl Reader {
         if b.value("VARIABLE")?.is_some() {
             b.choice("VARIABLE", &["PRESELECT", "ALL"], "PRESELECT")?;
         }
-        let asked = requested(b, ENERGY_OUTPUT_VARIABLES, &[]);
+        let asked = requested(b, ENERGY_OUTPUT_VARIABLES);
         self.warn_unwritten(b, &asked, ENERGY_OUTPUT_VARIABLES);
         // No data line: every energy; data lines naming only skipped variables: none.
         let vars = if asked.any() {
@@ -1475,7 +1470,7 @@ impl Reader {
         } else {
             CONTACT_HISTORY_VARIABLES
         };
-        let asked = requested(b, supported, &[]);
+        let asked = requested(b, supported);
         if !asked.any() {
             return Err(b.error(format!(
                 "no output variables given (supported: {})",

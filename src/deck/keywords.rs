@@ -340,7 +340,7 @@ pub const KEYWORDS: &[KeywordSpec] = &[
         "*Element Output",
         Step,
         &["ELSET", "DIRECTIONS", "REDUCE", "VARIABLE"],
-        "S and components, MISES, PEEQ, SF; LE, E, PE are kept for the strain output to come; other variables are skipped with a warning",
+        "S and components, MISES, PEEQ, SF; E, LE, PE and components (continuum elements; LE is the small strain E, with a warning: the elements are small-strain); other variables are skipped with a warning",
     ),
     read(
         "*Energy Output",

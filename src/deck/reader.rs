@@ -28,9 +28,12 @@ pub const NODE_OUTPUT_VARIABLES: &[&str] = &[
 ];
 
 /// Element output variables railfe can write (`SF`, `SF1`-`SF3`: beam section forces,
-/// history only).
+/// history only; the strains `E`, `LE` (the same small strain) and `PE` of continuum
+/// elements, engineering shears).
 pub const ELEMENT_OUTPUT_VARIABLES: &[&str] = &[
-    "S", "S11", "S22", "S33", "S12", "S13", "S23", "MISES", "PEEQ", "SF", "SF1", "SF2", "SF3",
+    "S", "S11", "S22", "S33", "S12", "S13", "S23", "MISES", "PEEQ", "SF", "SF1", "SF2", "SF3", "E",
+    "E11", "E22", "E33", "E12", "E13", "E23", "LE", "LE11", "LE22", "LE33", "LE12", "LE13", "LE23",
+    "PE", "PE11", "PE22", "PE33", "PE12", "PE13", "PE23",
 ];
 
 /// Whole-model energies (`*Energy Output`, history `variable=PRESELECT`).

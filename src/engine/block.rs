@@ -137,11 +137,13 @@ pub struct DtContext<'a> {
     pub dt_scale: &'a [f64],
 }
 
-/// Displacements of the whole model at which output values are read.
+/// Displacements of the whole model at which output values are read, and the material
+/// laws (the elastic compliance that separates the plastic strain from the total).
 pub struct OutputInput<'a> {
     pub x0: &'a [[f64; 3]],
     pub u: &'a [[f64; 3]],
     pub ur: &'a [[f64; 3]],
+    pub laws: &'a [Law],
 }
 
 /// Energies and stable increment of a chunk of elements.
@@ -160,12 +162,32 @@ impl Default for ChunkResult {
     }
 }
 
-/// Stress, Mises and PEEQ of one element now (connectors: the axial force as S11).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// Stress, Mises, PEEQ and strains of one element now (connectors: the axial force as S11).
+///
+/// Strains in the stress's component order (11, 22, 33, 12, 13, 23), shears as engineering
+/// strains gamma_ij as ABAQUS writes E: `strain` is the total small strain E (railfe's
+/// elements are small-strain, so the logarithmic strain LE is the same numbers) and
+/// `plastic_strain` PE. Continuum elements only; NaN for elements that have none (beams,
+/// trusses, connectors, rigid and massless elements).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ElementValues {
     pub stress: [f64; 6],
     pub mises: f64,
     pub peeq: f64,
+    pub strain: [f64; 6],
+    pub plastic_strain: [f64; 6],
+}
+
+impl Default for ElementValues {
+    fn default() -> Self {
+        ElementValues {
+            stress: [0.0; 6],
+            mises: 0.0,
+            peeq: 0.0,
+            strain: [f64::NAN; 6],
+            plastic_strain: [f64::NAN; 6],
+        }
+    }
 }
 
 /// The dense stiffness of one element: `k` is row-major over `dofs`, each dof

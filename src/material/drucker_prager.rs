@@ -180,6 +180,11 @@ impl DruckerPrager {
 
     /// Cohesion d at the given equivalent plastic strain.
     #[inline]
+    /// tr(eps_pl) / eps_bar = tan(psi) / c (see `Law::plastic_dilatancy`).
+    pub fn dilatancy(&self) -> f64 {
+        self.tan_psi / self.flow_factor
+    }
+
     pub fn cohesion(&self, peeq: f64) -> f64 {
         self.cohesion_factor * self.table.value(peeq)
     }

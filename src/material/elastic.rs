@@ -38,6 +38,20 @@ impl Elastic {
         self.young / (1.0 - self.poisson * self.poisson)
     }
 
+    /// The elastic strain of a stress, C^-1 : sigma (engineering shears gamma = tau / mu):
+    /// eps_11 = (sigma_11 - nu (sigma_22 + sigma_33)) / E and its permutations.
+    pub fn compliance(&self, s: &[f64; 6]) -> [f64; 6] {
+        let (e, nu) = (self.young, self.poisson);
+        [
+            (s[0] - nu * (s[1] + s[2])) / e,
+            (s[1] - nu * (s[0] + s[2])) / e,
+            (s[2] - nu * (s[0] + s[1])) / e,
+            s[3] / self.shear,
+            s[4] / self.shear,
+            s[5] / self.shear,
+        ]
+    }
+
     /// sigma += lambda tr(d_eps) I + 2 mu d_eps (engineering shear: d_tau = mu d_gamma).
     #[inline]
     pub fn update_3d(&self, stress: &mut [f64; 6], de: &[f64; 6]) {

@@ -93,6 +93,17 @@ impl Law {
         }
     }
 
+    /// The plastic volume strain per unit of PEEQ, tr(eps_pl) / eps_bar: 0 for Mises
+    /// (isochoric flow), tan(psi) / c for Drucker-Prager (tr(dG/dsigma) = tan(psi), d_eps_bar
+    /// = c d_lambda; not at the apex cut-off of psi = 0, where the stress is moved to the
+    /// apex without the flow rule).
+    pub fn plastic_dilatancy(&self) -> f64 {
+        match self {
+            Law::Elastic(_) | Law::Mises(_) => 0.0,
+            Law::DruckerPrager(d) => d.dilatancy(),
+        }
+    }
+
     /// True when the law carries plastic internal variables.
     pub fn is_plastic(&self) -> bool {
         !matches!(self, Law::Elastic(_))

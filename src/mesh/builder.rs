@@ -532,7 +532,6 @@ impl ModelBuilder {
             members,
             variables: variables.iter().map(|v| v.to_string()).collect(),
             reduce,
-            deferred: Vec::new(),
             origin: Origin::default(),
         }
     }

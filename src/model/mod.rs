@@ -557,15 +557,10 @@ pub struct OutputRequest {
     pub set: Option<String>,
     /// Node or element indices the request covers.
     pub members: Vec<usize>,
-    /// Variable keys as written upper case: `U`, `U2`, `RF`, `S`, `S11`, `MISES`, ...
+    /// Variable keys as written upper case: `U`, `U2`, `RF`, `S`, `S11`, `MISES`, `E`, `LE11`, `PE`, ...
     pub variables: Vec<String>,
     /// railfe extension: one column per variable for the whole set.
     pub reduce: Option<Reduce>,
-    /// Variables railfe is to compute but does not write yet (the strains `LE`, `E`, `PE`
-    /// and their components): the reader keeps them here, out of `variables`, with a
-    /// warning, until the element output computes them.
-    #[serde(default)]
-    pub deferred: Vec<String>,
     pub origin: Origin,
 }
 

@@ -204,6 +204,21 @@ impl Observer for FrameObserver {
         if sel.peeq {
             cell_data.push(("PEEQ", 1, values.iter().map(|v| v.peeq).collect()));
         }
+        // Strains as S: 6 components, engineering shears; LE is E (small strain).
+        let strain = || values.iter().flat_map(|v| v.strain).collect::<Vec<f64>>();
+        if sel.strain {
+            cell_data.push(("E", 6, strain()));
+        }
+        if sel.log_strain {
+            cell_data.push(("LE", 6, strain()));
+        }
+        if sel.plastic_strain {
+            cell_data.push((
+                "PE",
+                6,
+                values.iter().flat_map(|v| v.plastic_strain).collect(),
+            ));
+        }
         let pf: Vec<Field> = point_data
             .iter()
             .map(|(n, d)| Field {

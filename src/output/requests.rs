@@ -27,6 +27,14 @@ pub enum ElementQuantity {
     S(u8),
     Mises,
     Peeq,
+    /// Total strain component 0..6 (as the stress), engineering shears: E; `log` marks it
+    /// requested as LE (the same numbers: railfe's elements are small-strain).
+    E {
+        comp: u8,
+        log: bool,
+    },
+    /// Plastic strain component 0..6: PE (zero for elastic materials).
+    PE(u8),
     /// Beam section force 0..3: SF1 the axial force (tension positive), SF2 and SF3 the
     /// transverse shear along the section's n1 and n2 (NaN for an element that is not a
     /// B21/B31 beam).
@@ -103,9 +111,42 @@ fn split_component(key: &str) -> (&str, Option<u8>) {
 
 const STRESS_NAMES: [&str; 6] = ["S11", "S22", "S33", "S12", "S13", "S23"];
 const SF_NAMES: [&str; 3] = ["SF1", "SF2", "SF3"];
+const E_NAMES: [&str; 6] = ["E11", "E22", "E33", "E12", "E13", "E23"];
+const LE_NAMES: [&str; 6] = ["LE11", "LE22", "LE33", "LE12", "LE13", "LE23"];
+const PE_NAMES: [&str; 6] = ["PE11", "PE22", "PE33", "PE12", "PE13", "PE23"];
+
+/// A strain key (`E`, `LE22`, `PE`, ...) as its quantities: the whole tensor expands to
+/// the stress's components of the model's dimension (plane: 11, 22, 33, 12).
+fn strain_quantities(key: &str, planar: bool) -> Option<Vec<(ElementQuantity, &'static str)>> {
+    let (names, of): (&[&'static str; 6], fn(u8) -> ElementQuantity) = match key {
+        k if k == "E" || E_NAMES.contains(&k) => (&E_NAMES, |c| ElementQuantity::E {
+            comp: c,
+            log: false,
+        }),
+        k if k == "LE" || LE_NAMES.contains(&k) => {
+            (&LE_NAMES, |c| ElementQuantity::E { comp: c, log: true })
+        }
+        k if k == "PE" || PE_NAMES.contains(&k) => (&PE_NAMES, ElementQuantity::PE),
+        _ => return None,
+    };
+    let comps: Vec<u8> = match names.iter().position(|&n| n == key) {
+        Some(c) => vec![c as u8],
+        None if planar => vec![0, 1, 2, 3],
+        None => (0..6).collect(),
+    };
+    Some(
+        comps
+            .into_iter()
+            .map(|c| (of(c), names[c as usize]))
+            .collect(),
+    )
+}
 
 /// Element quantities of a key (`S` expands to the components of the model's dimension).
 pub fn element_quantities(key: &str, planar: bool) -> Option<Vec<(ElementQuantity, &'static str)>> {
+    if let Some(q) = strain_quantities(key, planar) {
+        return Some(q);
+    }
     Some(match key {
         "S" if planar => [0u8, 1, 2, 3]
             .iter()
@@ -283,8 +324,8 @@ pub fn history_columns(model: &Model) -> Result<Vec<Column>, DeckError> {
     Ok(cols)
 }
 
-/// Stress, Mises and PEEQ of element `e` (model index) now; zero for elements without
-/// internal force.
+/// Stress, Mises, PEEQ and strains of element `e` (model index) now; zero stress and NaN
+/// strains for elements without internal force.
 pub fn element_values(engine: &Engine, state: &State, e: usize) -> ElementValues {
     let Some(slot) = engine.slots[e] else {
         return ElementValues::default();
@@ -294,6 +335,7 @@ pub fn element_values(engine: &Engine, state: &State, e: usize) -> ElementValues
         x0: &engine.x0,
         u: &state.nodal.u,
         ur: &state.nodal.ur,
+        laws: &engine.laws,
     };
     engine.blocks[b].values(slot.index as usize, &state.blocks[b], &input)
 }
@@ -334,6 +376,8 @@ pub fn element_quantity(v: &ElementValues, q: ElementQuantity) -> f64 {
         ElementQuantity::S(c) => v.stress[c as usize],
         ElementQuantity::Mises => v.mises,
         ElementQuantity::Peeq => v.peeq,
+        ElementQuantity::E { comp, .. } => v.strain[comp as usize],
+        ElementQuantity::PE(c) => v.plastic_strain[c as usize],
         ElementQuantity::SF(_) => f64::NAN,
     }
 }
@@ -488,6 +532,10 @@ pub struct FieldSelection {
     pub stress: bool,
     pub mises: bool,
     pub peeq: bool,
+    /// E and LE (the same small strain, written under the name asked for), PE.
+    pub strain: bool,
+    pub log_strain: bool,
+    pub plastic_strain: bool,
 }
 
 pub fn field_selection(step: &Step, planar: bool) -> Result<FieldSelection, DeckError> {
@@ -515,6 +563,9 @@ pub fn field_selection(step: &Step, planar: bool) -> Result<FieldSelection, Deck
                         ElementQuantity::S(_) => sel.stress = true,
                         ElementQuantity::Mises => sel.mises = true,
                         ElementQuantity::Peeq => sel.peeq = true,
+                        ElementQuantity::E { log: false, .. } => sel.strain = true,
+                        ElementQuantity::E { log: true, .. } => sel.log_strain = true,
+                        ElementQuantity::PE(_) => sel.plastic_strain = true,
                         ElementQuantity::SF(_) => {
                             return Err(unsupported(
                                 req,

@@ -12,11 +12,11 @@
 //!   [`Field`]; `NODE_ID` (the deck's node labels, Int64, the type of VTK's `vtkIdType`) is
 //!   written by this module from [`Mesh::node_ids`].
 //! - Cell arrays passed by the solver: `S` (6 components), `MISES`, and any other (`PEEQ`,
-//!   `CFORCE`, ...); `ELEMENT_ID` (Int64) is written from [`Mesh::element_ids`].
+//!   the strains `E`, `LE`, `PE` with engineering shears as ABAQUS writes them, `CFORCE`, ...); `ELEMENT_ID` (Int64) is written from [`Mesh::element_ids`].
 //! - **Six-component arrays are symmetric tensors.** The solver passes them in ABAQUS order
 //!   11, 22, 33, 12, 13, 23; they are written in the order ParaView names XX, YY, ZZ, XY, YZ, XZ,
 //!   i.e. the last two components are swapped. This applies to every 6-component array
-//!   (`S`, and strains if ever written), point or cell.
+//!   (`S`, `E`, `LE`, `PE`), point or cell.
 //! - All values are Float64; connectivity and offsets UInt64 (read by VTK 9.1 and ParaView 5.11).
 //!
 //! # Encoding

@@ -748,10 +748,7 @@ impl<'m> Writer<'m> {
             };
         }
         self.line(line);
-        // The variables railfe does not compute yet come back as requested (the reader
-        // sets them aside again).
-        let all: Vec<String> = r.variables.iter().chain(&r.deferred).cloned().collect();
-        self.rows(&all);
+        self.rows(&r.variables);
         Ok(())
     }
 

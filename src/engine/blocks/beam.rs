@@ -331,6 +331,7 @@ impl<G: BeamKernel> ElementBlock for BeamBlock<G> {
             stress: [s.s11_at_max, 0.0, 0.0, s.s12_at_max, 0.0, 0.0],
             mises: s.max_mises,
             peeq: 0.0,
+            ..ElementValues::default()
         }
     }
 

@@ -19,6 +19,42 @@ pub struct PointState {
     pub vol_rate: f64,
 }
 
+/// Total and plastic strain (E, PE) of a 3D point from its total small strain `e` = B u
+/// (the kernels' strain increments are linear in the increments of u on the reference
+/// geometry, so they sum to B u) and its stress: PE = E - C^-1 sigma, the additive split of
+/// small-strain plasticity; exactly zero for elastic laws.
+pub fn strains_3d(law: &Law, e: [f64; 6], stress: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    if !law.is_plastic() {
+        return (e, [0.0; 6]);
+    }
+    let el = law.elastic().compliance(stress);
+    (e, std::array::from_fn(|k| e[k] - el[k]))
+}
+
+/// (E, PE) of a plane-stress point from its in-plane strain (e11, e22, gamma12) = B u, its
+/// stress (sigma_33 = 0) and PEEQ. E_33 is the elastic -nu (sigma_11 + sigma_22) / E plus
+/// PE_33 = tr(eps_pl) - PE_11 - PE_22, tr(eps_pl) = `Law::plastic_dilatancy` x PEEQ (zero for
+/// Mises); for an elastic law E_33 = -nu / (1 - nu) (e11 + e22), the kernel's own.
+pub fn strains_plane_stress(
+    law: &Law,
+    e: [f64; 3],
+    stress: &[f64; 6],
+    peeq: f64,
+) -> ([f64; 6], [f64; 6]) {
+    let nu = law.elastic().poisson;
+    if !law.is_plastic() {
+        let e33 = -nu / (1.0 - nu) * (e[0] + e[1]);
+        return ([e[0], e[1], e33, e[2], 0.0, 0.0], [0.0; 6]);
+    }
+    let el = law.elastic().compliance(stress);
+    let (p11, p22, p12) = (e[0] - el[0], e[1] - el[1], e[2] - el[3]);
+    let p33 = law.plastic_dilatancy() * peeq - p11 - p22;
+    (
+        [e[0], e[1], el[2] + p33, e[2], 0.0, 0.0],
+        [p11, p22, p33, p12, 0.0, 0.0],
+    )
+}
+
 #[inline]
 fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
@@ -495,6 +531,7 @@ mod tests {
                                 x0: &engine.x0,
                                 u: &u,
                                 ur: &zero,
+                                laws: &engine.laws,
                             },
                         );
                         v.peeq > 0.0

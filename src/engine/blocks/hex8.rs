@@ -220,11 +220,16 @@ impl ElementBlock for HexBlock {
         }
     }
 
-    fn values(&self, _i: usize, st: &HexState, _input: &OutputInput) -> ElementValues {
+    fn values(&self, i: usize, st: &HexState, input: &OutputInput) -> ElementValues {
+        let e = hex8::strain_increment(&self.geometry[i], &gather(&self.conn[i], input.u));
+        let law = &input.laws[self.material[i] as usize];
+        let (strain, plastic_strain) = continuum::strains_3d(law, e, &st.point.stress);
         ElementValues {
             stress: st.point.stress,
             mises: crate::material::mises(&st.point.stress),
             peeq: st.point.plastic.peeq,
+            strain,
+            plastic_strain,
         }
     }
 }

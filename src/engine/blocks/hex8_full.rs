@@ -206,11 +206,21 @@ impl ElementBlock for HexFullBlock {
         }
     }
 
-    fn values(&self, _i: usize, pts: &HexFullState, _input: &OutputInput) -> ElementValues {
-        let mut v = ElementValues::default();
-        for p in pts {
+    fn values(&self, i: usize, pts: &HexFullState, input: &OutputInput) -> ElementValues {
+        let mut v = ElementValues {
+            strain: [0.0; 6],
+            plastic_strain: [0.0; 6],
+            ..ElementValues::default()
+        };
+        // Strains: the mean over the points as the stress, each point's E = B-bar u.
+        let e = hex8::full_strain_increments(&self.geometry[i], &gather(&self.conn[i], input.u));
+        let law = &input.laws[self.material[i] as usize];
+        for (p, e) in pts.iter().zip(e) {
+            let (strain, plastic) = continuum::strains_3d(law, e, &p.stress);
             for k in 0..6 {
                 v.stress[k] += p.stress[k] / 8.0;
+                v.strain[k] += strain[k] / 8.0;
+                v.plastic_strain[k] += plastic[k] / 8.0;
             }
             // Mises and PEEQ: the largest over the integration points.
             v.mises = v.mises.max(crate::material::mises(&p.stress));

@@ -239,11 +239,22 @@ impl ElementBlock for QuadBlock {
         }
     }
 
-    fn values(&self, _i: usize, st: &QuadState, _input: &OutputInput) -> ElementValues {
+    fn values(&self, i: usize, st: &QuadState, input: &OutputInput) -> ElementValues {
+        let conn = &self.conn[i];
+        let u: [[f64; 2]; 4] = std::array::from_fn(|k| {
+            let d = input.u[conn[k] as usize];
+            [d[0], d[1]]
+        });
+        let e = quad4::strain_increment(&self.geometry[i], &u);
+        let law = &input.laws[self.material[i] as usize];
+        let (strain, plastic_strain) =
+            continuum::strains_plane_stress(law, e, &st.point.stress, st.point.plastic.peeq);
         ElementValues {
             stress: st.point.stress,
             mises: crate::material::mises(&st.point.stress),
             peeq: st.point.plastic.peeq,
+            strain,
+            plastic_strain,
         }
     }
 }
