@@ -2,7 +2,7 @@
 //! (kernels in `element::hex8`).
 
 use super::continuum::{self, PointState};
-use super::{BuildContext, FamilyBuilder};
+use super::{hourglass_scale, BuildContext, FamilyBuilder};
 use crate::element::hex8::{self, Hex8Geometry};
 use crate::element::hex8_pack::{self, Hex8Element, Hex8Pack, Hex8Parts, Hex8Record};
 use crate::element::lanes::PACK;
@@ -220,11 +220,16 @@ impl ElementBlock for HexBlock {
         }
     }
 
-    fn values(&self, _i: usize, st: &HexState, _input: &OutputInput) -> ElementValues {
+    fn values(&self, i: usize, st: &HexState, input: &OutputInput) -> ElementValues {
+        let e = hex8::strain_increment(&self.geometry[i], &gather(&self.conn[i], input.u));
+        let law = &input.laws[self.material[i] as usize];
+        let (strain, plastic_strain) = continuum::strains_3d(law, e, &st.point.stress);
         ElementValues {
             stress: st.point.stress,
             mises: crate::material::mises(&st.point.stress),
             peeq: st.point.plastic.peeq,
+            strain,
+            plastic_strain,
         }
     }
 }
@@ -255,7 +260,8 @@ impl FamilyBuilder for Builder {
             return Ok(()); // moves with its rigid body: mass only, no forces
         }
         let elastic = *ctx.laws[mi].elastic();
-        let k_hg = hex8::hourglass_stiffness(&g, elastic.dilatational_modulus(), elastic.shear);
+        let k_hg = hourglass_scale(ctx, e)
+            * hex8::hourglass_stiffness(&g, elastic.dilatational_modulus(), elastic.shear);
         let w = continuum::hex_max_frequency(&g, elastic.lambda, elastic.shear, k_hg, rho);
         let b = &mut self.block;
         b.elements.push(e);

@@ -2,7 +2,7 @@
 //! control (kernels in `element::quad4`); sigma_33 stays zero exactly.
 
 use super::continuum::{self, PointState};
-use super::{BuildContext, FamilyBuilder};
+use super::{hourglass_scale, BuildContext, FamilyBuilder};
 use crate::element::lanes::PACK;
 use crate::element::quad4::{self, Quad4Geometry};
 use crate::element::quad4_pack::{self, Quad4Element, Quad4Pack, Quad4Parts, Quad4Record};
@@ -239,11 +239,22 @@ impl ElementBlock for QuadBlock {
         }
     }
 
-    fn values(&self, _i: usize, st: &QuadState, _input: &OutputInput) -> ElementValues {
+    fn values(&self, i: usize, st: &QuadState, input: &OutputInput) -> ElementValues {
+        let conn = &self.conn[i];
+        let u: [[f64; 2]; 4] = std::array::from_fn(|k| {
+            let d = input.u[conn[k] as usize];
+            [d[0], d[1]]
+        });
+        let e = quad4::strain_increment(&self.geometry[i], &u);
+        let law = &input.laws[self.material[i] as usize];
+        let (strain, plastic_strain) =
+            continuum::strains_plane_stress(law, e, &st.point.stress, st.point.plastic.peeq);
         ElementValues {
             stress: st.point.stress,
             mises: crate::material::mises(&st.point.stress),
             peeq: st.point.plastic.peeq,
+            strain,
+            plastic_strain,
         }
     }
 }
@@ -276,7 +287,8 @@ impl FamilyBuilder for Builder {
             return Ok(()); // moves with its rigid body: mass only, no forces
         }
         let elastic = *ctx.laws[mi].elastic();
-        let k_hg = quad4::hourglass_stiffness(&g, elastic.plane_stress_modulus(), elastic.shear, t);
+        let k_hg = hourglass_scale(ctx, e)
+            * quad4::hourglass_stiffness(&g, elastic.plane_stress_modulus(), elastic.shear, t);
         let w = continuum::quad_max_frequency(&g, elastic.young, elastic.poisson, k_hg, t, rho);
         let b = &mut self.block;
         b.elements.push(e);
