@@ -155,6 +155,64 @@ fn b31_cantilever_first_frequency() {
     );
 }
 
+/// A B21 cantilever (1 m, 8 elements, RECT 0.034 x 0.087: the joint bar's section) under a
+/// tip load P brought to rest: the history's `MISES` of each element is ABAQUS's, at the
+/// integration point (the element's midpoint x_m), M(x_m) c / I with M(x) = P (L - x); the
+/// railfe-only `MISESEND` is the root-side end's, M(x_0) c / I.
+///
+/// Quasi-static by construction: the load is a smooth step over 0.1 s (7 periods of the
+/// first mode, f1 = 1.8751^2/(2 pi L^2) sqrt(E b^2/(12 rho)) = 72.9 Hz) and held 0.1 s under
+/// mass-proportional damping alpha = 2 omega_1 = 916 1/s (critical for mode 1, decaying
+/// every mode at least as e^(-alpha t/2) = e^(-46) over the hold). At rest the explicit
+/// update is static equilibrium, and the cantilever is statically determinate, so the
+/// section forces are the statics' exactly: the tolerance, 1e-6, is round-off with margin.
+#[test]
+fn b21_cantilever_mises_is_the_integration_points_m_c_over_i() {
+    let (l, n, p) = (1.0_f64, 8usize, 2e4_f64);
+    let (a, b) = (0.034_f64, 0.087_f64);
+    let (i, c) = (a * b.powi(3) / 12.0, 0.5 * b);
+    let alpha = 2.0
+        * 2.0
+        * std::f64::consts::PI
+        * 1.875104_f64.powi(2)
+        / (2.0 * std::f64::consts::PI * l * l)
+        * (2.1e11 * b * b / (12.0 * 7800.0)).sqrt();
+    let mut deck = String::from("*Heading\ncantilever under a tip load\n*Node\n");
+    for k in 0..=n {
+        deck += &format!("{}, {:e}, 0\n", k + 1, l * k as f64 / n as f64);
+    }
+    deck += "*Element, type=B21, elset=BEAM\n";
+    for k in 0..n {
+        deck += &format!("{}, {}, {}\n", k + 1, k + 1, k + 2);
+    }
+    deck += &format!("*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {b}\n0., 0., -1.\n");
+    deck += STEEL;
+    deck += &format!(
+        "*Nset, nset=TIP\n{}\n*Boundary\n1, ENCASTRE\n\
+         *Amplitude, name=RAMP, definition=SMOOTH STEP\n0., 0., 0.1, 1.\n\
+         *Step, name=load\n*Dynamic, Explicit\n, 0.2\n*Global Damping, alpha={alpha:.6e}\n\
+         *Cload, amplitude=RAMP\nTIP, 2, {p:e}\n\
+         *Output, history, time interval=1e-3\n*Element Output, elset=BEAM\nMISES, MISESEND\n\
+         *End Step\n",
+        n + 1
+    );
+    let dir = out_dir("cantilever_stress");
+    let out = run_deck(&deck, &dir, "cantilever", 1);
+    assert!(out.aborted.is_none());
+    let h = Table::read(&dir.join("history.csv"));
+    let last = |name: &str| *h.column(name).last().unwrap();
+    let le = l / n as f64;
+    let shear = 3f64.sqrt() * 1.5 * p / (a * b);
+    for k in 0..n {
+        let x0 = k as f64 * le;
+        let mid = (p * (l - x0 - 0.5 * le) * c / i).max(shear);
+        let end = (p * (l - x0) * c / i).max(shear);
+        let (m, me) = (last(&format!("MISES:E{}", k + 1)), last(&format!("MISESEND:E{}", k + 1)));
+        assert!((m - mid).abs() < 1e-6 * mid, "E{}: MISES {m} vs M(x_m) c / I = {mid}", k + 1);
+        assert!((me - end).abs() < 1e-6 * end, "E{}: MISESEND {me} vs M(x_0) c / I = {end}", k + 1);
+    }
+}
+
 #[test]
 fn bent_hex_cantilever_conserves_energy_and_keeps_hourglass_energy_small() {
     // 0.5 m x 0.05 m x 0.05 m steel cantilever, 20 x 4 x 4 C3D8R (four elements through the

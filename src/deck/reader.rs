@@ -28,9 +28,11 @@ pub const NODE_OUTPUT_VARIABLES: &[&str] = &[
 ];
 
 /// Element output variables railfe can write (`SF`, `SF1`-`SF3`: beam section forces,
-/// history only).
+/// history only; `MISESEND`: a beam's Mises stress at its element ends, railfe's own, history
+/// only; `MISES` of a beam is ABAQUS's, at the integration point).
 pub const ELEMENT_OUTPUT_VARIABLES: &[&str] = &[
     "S", "S11", "S22", "S33", "S12", "S13", "S23", "MISES", "PEEQ", "SF", "SF1", "SF2", "SF3",
+    "MISESEND",
 ];
 
 /// Whole-model energies (`*Energy Output`, history `variable=PRESELECT`).

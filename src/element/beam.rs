@@ -269,7 +269,26 @@ pub fn b31_internal_force(
     (f, forces)
 }
 
-/// Largest von Mises stress over the section points at both element ends.
+/// Where along the element the section points are read.
+///
+/// ABAQUS reports B21/B31 stresses at the element's integration point: these linear
+/// Timoshenko elements have ONE, the midpoint (Abaqus Analysis User's Guide, "Choosing a
+/// beam element": B21, B31 "use linear interpolation ... one integration point"), and at the
+/// section points of that one cross-section. That is railfe's `S` and `MISES`. Because the
+/// moment varies linearly along the element (dM1/ds = V2), the midpoint holds the average of
+/// the two end moments: in an element where the moment changes sign or peaks at an end
+/// (a joint bar at a bolt) the end value is larger by |V| L / 2. The end values are a
+/// separate, railfe-only request (`MISESEND`), never the default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StressAt {
+    /// The element's single integration point, the midpoint (ABAQUS's output location).
+    IntegrationPoint,
+    /// The larger of the two element ends (moment extrapolated by +-V L / 2).
+    Ends,
+}
+
+/// Largest von Mises stress over the section points of one cross-section (or the larger of
+/// two, see [`StressAt`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BeamStress {
     pub max_mises: f64,
@@ -279,16 +298,36 @@ pub struct BeamStress {
     pub s12_at_max: f64,
 }
 
-/// Stresses at the section points: sigma = N/A + M1 (x2 - c2)/I11 - M2 x1/I22 (the fibre
-/// strain eps_c + (x2 - c2) kappa1 - x1 kappa2), |tau| = |s1 V1 + s2 V2| + |st T|,
-/// Mises = sqrt(sigma^2 + 3 tau^2).
-pub fn section_stress(section: &SectionProperties, forces: &SectionForces) -> BeamStress {
+impl SectionForces {
+    /// [M1, M2] at the midpoint, the element's integration point: the mean of the end
+    /// values (the moment is linear along the element).
+    pub fn midpoint_moment(&self) -> [f64; 2] {
+        [
+            0.5 * (self.moment[0][0] + self.moment[1][0]),
+            0.5 * (self.moment[0][1] + self.moment[1][1]),
+        ]
+    }
+}
+
+/// Stresses at the section points (`SectionProperties::section_points`: RECT its four
+/// corners and four mid-sides, I its four flange tips, the two web-flange junctions, the
+/// centroid and the two flange centres, CIRC 16 rim points; ABAQUS's defaults are Simpson
+/// points, 5 through a RECT's depth for B21, 5 x 5 for B31, which include the same extreme
+/// fibres, so the largest bending stress is the same): sigma = N/A + M1 (x2 - c2)/I11 -
+/// M2 x1/I22 (the fibre strain eps_c + (x2 - c2) kappa1 - x1 kappa2), |tau| = |s1 V1 + s2
+/// V2| + |st T|, Mises = sqrt(sigma^2 + 3 tau^2), at the cross-section(s) `at` names.
+pub fn section_stress(section: &SectionProperties, forces: &SectionForces, at: StressAt) -> BeamStress {
+    let mid = [forces.midpoint_moment()];
+    let moments: &[[f64; 2]] = match at {
+        StressAt::IntegrationPoint => &mid,
+        StressAt::Ends => &forces.moment,
+    };
     let mut best = BeamStress::default();
     let c2 = section.centroid[1];
     for p in section.section_points() {
         let tau = (p.shear_1 * forces.shear[0] + p.shear_2 * forces.shear[1]).abs()
             + (p.torsion * forces.torque).abs();
-        for m in &forces.moment {
+        for m in moments {
             let sigma = forces.axial / section.area + m[0] * (p.x[1] - c2) / section.i11
                 - m[1] * p.x[0] / section.i22;
             let mises = (sigma * sigma + 3.0 * tau * tau).sqrt();
@@ -1087,7 +1126,7 @@ mod tests {
             moment: [[m, 0.0], [m, 0.0]],
             ..Default::default()
         };
-        let s = section_stress(&sec, &forces);
+        let s = section_stress(&sec, &forces, StressAt::Ends);
         let c_top = 0.17 - (0.07401 + sec.centroid[1]);
         assert!(close(s.max_mises, m * c_top / sec.i11, 1e-12));
         assert!(close(s.s11_at_max, m * c_top / sec.i11, 1e-12) && s.s12_at_max == 0.0);
@@ -1097,7 +1136,7 @@ mod tests {
             ..Default::default()
         };
         assert!(close(
-            section_stress(&sec, &forces).s11_at_max,
+            section_stress(&sec, &forces, StressAt::Ends).s11_at_max,
             -m * c_top / sec.i11,
             1e-12
         ));
@@ -1112,7 +1151,7 @@ mod tests {
             shear: [0.0, v],
             ..Default::default()
         };
-        let s = section_stress(&sec, &forces);
+        let s = section_stress(&sec, &forces, StressAt::Ends);
         assert!(close(s.s12_at_max, 1.5 * v / sec.area, 1e-12));
         assert!(close(s.max_mises, 3f64.sqrt() * 1.5 * v / sec.area, 1e-12));
         // N with M2: sigma_max = N/A + M2 (a/2)/I22 at the x1 = -a/2 corners (M2 = -int sigma x1).
@@ -1122,7 +1161,7 @@ mod tests {
             moment: [[0.0, m2], [0.0, m2]],
             ..Default::default()
         };
-        let s = section_stress(&sec, &forces);
+        let s = section_stress(&sec, &forces, StressAt::Ends);
         assert!(close(
             s.s11_at_max,
             n / sec.area + m2 * 0.025 / sec.i22,
@@ -1144,5 +1183,53 @@ mod tests {
         assert!(close(sf.shear[1], p, 1e-9));
         assert!(sf.moment[1][0].abs() < 1e-9 * p);
         assert!(close(sf.moment[0][0].abs(), p * 0.5, 1e-9));
+    }
+
+    #[test]
+    fn cantilever_stress_at_the_integration_point_is_m_c_over_i_at_the_midpoint() {
+        // A 1 m cantilever of 8 elements (RECT 0.034 x 0.087, the joint bar), tip load P
+        // across. Statically determinate: every element's section forces are the statics'
+        // exactly, M(x) = P (L - x), V = P, so the stresses are exact to round-off (1e-9).
+        // At the integration point (the midpoint x_m) the largest Mises stress is the larger
+        // of the extreme-fibre bending stress M(x_m) c / I (corners, no shear there) and the
+        // mid-side shear sqrt(3) 3P / (2A) (where the bending stress is zero); at the element
+        // ends it is M at the root-side node, larger by P (L/n) / 2 c / I.
+        let sec = rect(0.034, 0.087);
+        let (n, l, p) = (8, 1.0, 2e4);
+        let asm = assemble_b21(n, l, 0.0, &sec);
+        let u = asm.solve(&[0, 1, 2], &[(3 * n + 1, p)]);
+        let k = beam_stiffness(&sec, E, g_mod());
+        let (c, i) = (0.5 * 0.087, sec.i11);
+        let shear = 3f64.sqrt() * 1.5 * p / sec.area;
+        let le = l / n as f64;
+        for e in 0..n {
+            let (x0, x1) = (e as f64 * le, (e + 1) as f64 * le);
+            let g = b21_geometry(&[[x0, 0.0], [x1, 0.0]]).unwrap();
+            let ue = [
+                [u[3 * e], u[3 * e + 1], u[3 * e + 2]],
+                [u[3 * e + 3], u[3 * e + 4], u[3 * e + 5]],
+            ];
+            let (_, sf) = b21_internal_force(&g, &k, &ue);
+            let mid = section_stress(&sec, &sf, StressAt::IntegrationPoint);
+            let m_mid = p * (l - 0.5 * (x0 + x1));
+            let expected = (m_mid * c / i).max(shear);
+            assert!(
+                close(mid.max_mises, expected, 1e-9),
+                "element {e}: {} vs M c / I = {expected}",
+                mid.max_mises
+            );
+            if m_mid * c / i > shear {
+                assert!(close(mid.s11_at_max.abs(), m_mid * c / i, 1e-9));
+            }
+            let ends = section_stress(&sec, &sf, StressAt::Ends);
+            let m_root = p * (l - x0);
+            assert!(close(ends.max_mises, (m_root * c / i).max(shear), 1e-9));
+            // The two differ by the shear lever V L / 2.
+            assert!(close(
+                ends.max_mises - mid.max_mises,
+                p * 0.5 * le * c / i,
+                1e-6
+            ));
+        }
     }
 }

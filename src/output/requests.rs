@@ -31,6 +31,10 @@ pub enum ElementQuantity {
     /// transverse shear along the section's n1 and n2 (NaN for an element that is not a
     /// B21/B31 beam).
     SF(u8),
+    /// `MISESEND` (railfe's own): a B21/B31 beam's largest von Mises stress at its two element
+    /// ends, the moment extrapolated from the integration point by +-V L / 2 (NaN for an
+    /// element that is not a beam). `MISES` is ABAQUS's, at the integration point.
+    MisesEnd,
 }
 
 #[derive(Clone, Debug)]
@@ -116,6 +120,7 @@ pub fn element_quantities(key: &str, planar: bool) -> Option<Vec<(ElementQuantit
             .collect(),
         "MISES" => vec![(ElementQuantity::Mises, "MISES")],
         "PEEQ" => vec![(ElementQuantity::Peeq, "PEEQ")],
+        "MISESEND" => vec![(ElementQuantity::MisesEnd, "MISESEND")],
         "SF" if planar => vec![
             (ElementQuantity::SF(0), "SF1"),
             (ElementQuantity::SF(1), "SF2"),
@@ -319,12 +324,34 @@ pub fn section_forces(engine: &Engine, state: &State, e: usize) -> Option<[f64; 
     Some([s.axial, s.shear[0], s.shear[1]])
 }
 
+/// The largest von Mises stress at the two element ends of element `e` (model index) if it
+/// is a B21/B31 beam.
+pub fn beam_end_mises(engine: &Engine, state: &State, e: usize) -> Option<f64> {
+    use crate::element::beam::{B21Geometry, B31Geometry, StressAt};
+    use crate::engine::blocks::beam::{BeamBlock, BeamState};
+    let slot = engine.slots[e]?;
+    let b = slot.block as usize;
+    let i = slot.index as usize;
+    let block = engine.blocks[b].as_any();
+    let st: &BeamState = crate::engine::block::element_state(&state.blocks[b], i);
+    let (u, ur) = (&state.nodal.u[..], &state.nodal.ur[..]);
+    let s = if let Some(beam) = block.downcast_ref::<BeamBlock<B31Geometry>>() {
+        beam.stress(i, st, u, ur, StressAt::Ends)
+    } else if let Some(beam) = block.downcast_ref::<BeamBlock<B21Geometry>>() {
+        beam.stress(i, st, u, ur, StressAt::Ends)
+    } else {
+        return None;
+    };
+    Some(s.max_mises)
+}
+
 /// One element quantity of element `e` now.
 pub fn element_quantity_of(engine: &Engine, state: &State, e: usize, q: ElementQuantity) -> f64 {
     match q {
         ElementQuantity::SF(c) => {
             section_forces(engine, state, e).map_or(f64::NAN, |s| s[c as usize])
         }
+        ElementQuantity::MisesEnd => beam_end_mises(engine, state, e).unwrap_or(f64::NAN),
         _ => element_quantity(&element_values(engine, state, e), q),
     }
 }
@@ -334,7 +361,7 @@ pub fn element_quantity(v: &ElementValues, q: ElementQuantity) -> f64 {
         ElementQuantity::S(c) => v.stress[c as usize],
         ElementQuantity::Mises => v.mises,
         ElementQuantity::Peeq => v.peeq,
-        ElementQuantity::SF(_) => f64::NAN,
+        ElementQuantity::SF(_) | ElementQuantity::MisesEnd => f64::NAN,
     }
 }
 
@@ -520,6 +547,13 @@ pub fn field_selection(step: &Step, planar: bool) -> Result<FieldSelection, Deck
                                 req,
                                 key,
                                 "element field (SF is a history variable)",
+                            ))
+                        }
+                        ElementQuantity::MisesEnd => {
+                            return Err(unsupported(
+                                req,
+                                key,
+                                "element field (MISESEND is a history variable; the field MISES is ABAQUS's, at the integration point)",
                             ))
                         }
                     }

@@ -86,7 +86,7 @@ impl Quantity {
         match base {
             "CFN" | "CFS" | "CFT" | "CF" | "RF" | "SF" => Quantity::Force,
             "RM" | "CM" | "SM" => Quantity::Moment,
-            "MISES" | "S" | "TRESC" | "PRESS" | "CPRESS" => Quantity::Stress,
+            "MISES" | "MISESEND" | "S" | "TRESC" | "PRESS" | "CPRESS" => Quantity::Stress,
             "U" => Quantity::Displacement,
             "UR" => Quantity::Rotation,
             "V" => Quantity::Velocity,

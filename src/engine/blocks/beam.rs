@@ -224,6 +224,20 @@ impl<G: BeamKernel> BeamBlock<G> {
         let (_, _, s) = g.forces(&sec.stiffness, &u, &gather(&self.conn[e], ur));
         s
     }
+
+    /// The section-point stresses of element `e` at `at` (`S`/`MISES` are the integration
+    /// point's; `MISESEND` the ends', see `element::beam::StressAt`).
+    pub fn stress(
+        &self,
+        e: usize,
+        st: &BeamState,
+        u: &[[f64; 3]],
+        ur: &[[f64; 3]],
+        at: beam::StressAt,
+    ) -> beam::BeamStress {
+        let forces = self.section_forces(e, st, u, ur);
+        beam::section_stress(&self.sections[self.section[e] as usize].properties, &forces, at)
+    }
 }
 
 impl<G: BeamKernel> ElementBlock for BeamBlock<G> {
@@ -326,7 +340,7 @@ impl<G: BeamKernel> ElementBlock for BeamBlock<G> {
     fn values(&self, i: usize, st: &BeamState, input: &OutputInput) -> ElementValues {
         let forces = self.section_forces(i, st, input.u, input.ur);
         let sec = &self.sections[self.section[i] as usize];
-        let s = beam::section_stress(&sec.properties, &forces);
+        let s = beam::section_stress(&sec.properties, &forces, beam::StressAt::IntegrationPoint);
         ElementValues {
             stress: [s.s11_at_max, 0.0, 0.0, s.s12_at_max, 0.0, 0.0],
             mises: s.max_mises,
