@@ -171,10 +171,7 @@ fn b21_cantilever_mises_is_the_integration_points_m_c_over_i() {
     let (l, n, p) = (1.0_f64, 8usize, 2e4_f64);
     let (a, b) = (0.034_f64, 0.087_f64);
     let (i, c) = (a * b.powi(3) / 12.0, 0.5 * b);
-    let alpha = 2.0
-        * 2.0
-        * std::f64::consts::PI
-        * 1.875104_f64.powi(2)
+    let alpha = 2.0 * 2.0 * std::f64::consts::PI * 1.875104_f64.powi(2)
         / (2.0 * std::f64::consts::PI * l * l)
         * (2.1e11 * b * b / (12.0 * 7800.0)).sqrt();
     let mut deck = String::from("*Heading\ncantilever under a tip load\n*Node\n");
@@ -185,7 +182,9 @@ fn b21_cantilever_mises_is_the_integration_points_m_c_over_i() {
     for k in 0..n {
         deck += &format!("{}, {}, {}\n", k + 1, k + 1, k + 2);
     }
-    deck += &format!("*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {b}\n0., 0., -1.\n");
+    deck += &format!(
+        "*Beam Section, elset=BEAM, material=STEEL, section=RECT\n{a}, {b}\n0., 0., -1.\n"
+    );
     deck += STEEL;
     deck += &format!(
         "*Nset, nset=TIP\n{}\n*Boundary\n1, ENCASTRE\n\
@@ -207,9 +206,20 @@ fn b21_cantilever_mises_is_the_integration_points_m_c_over_i() {
         let x0 = k as f64 * le;
         let mid = (p * (l - x0 - 0.5 * le) * c / i).max(shear);
         let end = (p * (l - x0) * c / i).max(shear);
-        let (m, me) = (last(&format!("MISES:E{}", k + 1)), last(&format!("MISESEND:E{}", k + 1)));
-        assert!((m - mid).abs() < 1e-6 * mid, "E{}: MISES {m} vs M(x_m) c / I = {mid}", k + 1);
-        assert!((me - end).abs() < 1e-6 * end, "E{}: MISESEND {me} vs M(x_0) c / I = {end}", k + 1);
+        let (m, me) = (
+            last(&format!("MISES:E{}", k + 1)),
+            last(&format!("MISESEND:E{}", k + 1)),
+        );
+        assert!(
+            (m - mid).abs() < 1e-6 * mid,
+            "E{}: MISES {m} vs M(x_m) c / I = {mid}",
+            k + 1
+        );
+        assert!(
+            (me - end).abs() < 1e-6 * end,
+            "E{}: MISESEND {me} vs M(x_0) c / I = {end}",
+            k + 1
+        );
     }
 }
 

@@ -316,7 +316,11 @@ impl SectionForces {
 /// fibres, so the largest bending stress is the same): sigma = N/A + M1 (x2 - c2)/I11 -
 /// M2 x1/I22 (the fibre strain eps_c + (x2 - c2) kappa1 - x1 kappa2), |tau| = |s1 V1 + s2
 /// V2| + |st T|, Mises = sqrt(sigma^2 + 3 tau^2), at the cross-section(s) `at` names.
-pub fn section_stress(section: &SectionProperties, forces: &SectionForces, at: StressAt) -> BeamStress {
+pub fn section_stress(
+    section: &SectionProperties,
+    forces: &SectionForces,
+    at: StressAt,
+) -> BeamStress {
     let mid = [forces.midpoint_moment()];
     let moments: &[[f64; 2]] = match at {
         StressAt::IntegrationPoint => &mid,

@@ -236,7 +236,11 @@ impl<G: BeamKernel> BeamBlock<G> {
         at: beam::StressAt,
     ) -> beam::BeamStress {
         let forces = self.section_forces(e, st, u, ur);
-        beam::section_stress(&self.sections[self.section[e] as usize].properties, &forces, at)
+        beam::section_stress(
+            &self.sections[self.section[e] as usize].properties,
+            &forces,
+            at,
+        )
     }
 }
 
