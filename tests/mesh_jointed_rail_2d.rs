@@ -293,3 +293,190 @@ fn a_short_run_settles_to_the_static_load_and_balances_energy() {
     let mises = h.column("MISES:max(JOINTBAR)");
     assert!(mises[mises.len() - 1] > 0.0);
 }
+
+/// Rail nodes (both rails) within the joint bar's span, as (x, node).
+fn rail_nodes_on_bar(m: &Model, p: &JointedRail2dParams) -> Vec<(f64, usize)> {
+    ["RAIL-LEFT", "RAIL-RIGHT"]
+        .iter()
+        .flat_map(|s| members(m, s, true))
+        .map(|n| (m.nodes[n].x[0], n))
+        .filter(|(x, _)| (x - p.joint_x).abs() <= 0.5 * p.joint_bar_length + 1e-9)
+        .collect()
+}
+
+fn distance(m: &Model, a: usize, b: usize) -> f64 {
+    let (x, y) = (m.nodes[a].x, m.nodes[b].x);
+    ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
+}
+
+#[test]
+fn joint_bar_options_build_what_their_docs_say() {
+    use railfe::mesh::jointed_rail_2d::JointBarConnection;
+    let base = JointedRail2dParams::default();
+    let m0 = read(&base);
+    let (e0, _) = railfe::engine::prepare(&m0).unwrap();
+    // Bolts (default): four rigid links between coincident rail and bar nodes at
+    // +-0.075, +-0.225 m.
+    assert_eq!(m0.mpcs.len(), 4);
+    assert!(m0
+        .mpcs
+        .iter()
+        .all(|l| distance(&m0, l.slave, l.master) < 1e-12));
+
+    // Tied: a link at every rail node along the bar, each to a coincident bar node.
+    let tied = JointedRail2dParams {
+        joint_bar_connection: JointBarConnection::Tied,
+        ..Default::default()
+    };
+    let m = read(&tied);
+    let on_bar = rail_nodes_on_bar(&m, &tied);
+    assert!(on_bar.len() > 4);
+    assert_eq!(m.mpcs.len(), on_bar.len());
+    assert!(m
+        .mpcs
+        .iter()
+        .all(|l| distance(&m, l.slave, l.master) < 1e-12));
+    railfe::engine::prepare(&m).unwrap_or_else(|e| panic!("{e}"));
+
+    // Pinned: no rigid link; one *Tie of the four bolted rail nodes to the bar's line.
+    let pinned = JointedRail2dParams {
+        joint_bar_connection: JointBarConnection::Pinned,
+        ..Default::default()
+    };
+    let m = read(&pinned);
+    assert!(m.mpcs.is_empty());
+    assert_eq!(m.ties.len(), 1);
+    assert_eq!(members(&m, "BOLTS", true).len(), 4);
+    railfe::engine::prepare(&m).unwrap_or_else(|e| panic!("{e}"));
+
+    // Rail ends joined: a fifth link across the gap, as long as the gap.
+    let joined = JointedRail2dParams {
+        rail_ends_joined: true,
+        ..Default::default()
+    };
+    let m = read(&joined);
+    assert_eq!(m.mpcs.len(), 5);
+    let l = &m.mpcs[4];
+    assert!((distance(&m, l.slave, l.master) - joined.joint_gap).abs() < 1e-12);
+    railfe::engine::prepare(&m).unwrap_or_else(|e| panic!("{e}"));
+
+    // Rail rotation held: dof 6 of every rail node, the bolted ones through their masters
+    // (the bar nodes they are rigidly linked to): rail nodes - 4 + 4.
+    let held = JointedRail2dParams {
+        rail_rotation_held: true,
+        ..Default::default()
+    };
+    let m = read(&held);
+    let rails = members(&m, "RAIL-LEFT", true).len() + members(&m, "RAIL-RIGHT", true).len();
+    let rotation = members(&m, "RAIL-ROTATION", true);
+    assert_eq!(rotation.len(), rails);
+    assert!(m
+        .boundaries
+        .iter()
+        .any(|b| b.nodes == rotation && b.first_dof == 6 && b.last_dof == 6));
+    railfe::engine::prepare(&m).unwrap_or_else(|e| panic!("{e}"));
+
+    // Two bars: the section doubles out of plane, so the lumped mass grows by one bar,
+    // rho a b L = 7800 x 0.034 x 0.087 x 0.6 (lumping conserves mass: round-off, 1e-9).
+    let two = JointedRail2dParams {
+        joint_bars: 2,
+        ..Default::default()
+    };
+    let m = read(&two);
+    let (e2, _) = railfe::engine::prepare(&m).unwrap();
+    let one_bar = 7800.0 * 0.034 * 0.087 * 0.6;
+    assert!((e2.total_mass() - e0.total_mass() - one_bar).abs() < 1e-9 * e0.total_mass());
+
+    // Offset: the bar's nodes 74 mm below the rail's, linked by eccentric rigid links of
+    // that length.
+    let offset = JointedRail2dParams {
+        joint_bar_offset: -0.074,
+        ..Default::default()
+    };
+    let m = read(&offset);
+    assert_eq!(m.mpcs.len(), 4);
+    for l in &m.mpcs {
+        assert!((distance(&m, l.slave, l.master) - 0.074).abs() < 1e-12);
+        assert!((m.nodes[l.master].x[1] - (offset.rail_y() - 0.074)).abs() < 1e-12);
+    }
+
+    // Bolt positions given: the bolted rail nodes sit there.
+    let placed = JointedRail2dParams {
+        joint_bar_bolt_positions: vec![0.25, -0.1, 0.1, -0.25],
+        ..Default::default()
+    };
+    let m = read(&placed);
+    let mut at: Vec<f64> = members(&m, "BOLTS", true)
+        .iter()
+        .map(|&n| m.nodes[n].x[0] - placed.joint_x)
+        .collect();
+    at.sort_by(f64::total_cmp);
+    for (x, e) in at.iter().zip([-0.25, -0.1, 0.1, 0.25]) {
+        assert!((x - e).abs() < 1e-12, "{at:?}");
+    }
+
+    // What a doc line excludes is an error naming the key.
+    for (text, key) in [
+        ("joint_bars = 0", "joint_bars"),
+        (
+            "joint_bar_connection = \"pinned\"\njoint_bar_offset = -0.05",
+            "joint_bar_connection",
+        ),
+        (
+            "joint_bar_connection = \"tied\"\nrail_ends_joined = true",
+            "rail_ends_joined",
+        ),
+        (
+            "joint_bar_bolt_positions = [0.002, 0.1]",
+            "joint_bar_bolt_positions",
+        ),
+        (
+            "joint_bar_bolt_positions = [0.05, 0.1]",
+            "joint_bar_bolt_positions",
+        ),
+        (
+            "joint_bar_bolt_positions = [-0.1, 0.4]",
+            "joint_bar_bolt_positions",
+        ),
+        ("joint_history_interval = 0", "joint_history_interval"),
+    ] {
+        let e = JointedRail2dParams::from_toml(text, "bad.toml")
+            .expect_err(&format!("{text} was accepted"));
+        assert!(e.to_string().contains(key), "{text}: {e}");
+    }
+}
+
+#[test]
+fn the_crossing_is_its_own_step_with_a_finer_history() {
+    use railfe::model::OutputInterval;
+    let p = JointedRail2dParams::default();
+    let m = read(&p);
+    let names: Vec<&str> = m.steps.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["settle", "accelerate", "run", "cross", "depart"]);
+    let period = |k: usize| m.steps[k].explicit.time_period;
+    // The running steps add up to the run; the crossing covers +-0.5 m of one wheel's
+    // travel, 1 m / V, to the 1 ns the periods are rounded to.
+    assert!((period(2) + period(3) + period(4) - (p.run_time - p.accelerate_time)).abs() < 3e-9);
+    assert!((period(3) - 2.0 * p.joint_history_window / p.speed).abs() < 2e-9);
+    // The crossing starts when the wheel is joint_history_window before the joint: the
+    // wheel starts at start_x and lags a constant-speed one by V accelerate_time / 2.
+    let start = p.settle_time + period(1) + period(2);
+    let x = p.start_x + p.speed * (start - p.settle_time - 0.5 * p.accelerate_time);
+    assert!(
+        (x - (p.joint_x - p.joint_history_window)).abs() < 1e-6,
+        "{x}"
+    );
+    for (k, dt) in [
+        (2, p.history_interval),
+        (3, p.joint_history_interval),
+        (4, p.history_interval),
+    ] {
+        assert!(m.steps[k]
+            .history_outputs
+            .iter()
+            .all(|h| h.interval == OutputInterval::TimeInterval(dt)));
+    }
+    // The pads near the joint: 4 seats at a suspended joint within two spacings
+    // (+-0.25, +-0.75 m), a spring and a dashpot each.
+    assert_eq!(members(&m, "JOINT-PADS", false).len(), 8);
+}

@@ -33,7 +33,11 @@
 //!   bar and rail bend about the same line. It is joined to the rail at each bolt by a rigid
 //!   `*MPC BEAM` between coincident nodes (the appendix joins its bar with four kinematic
 //!   `*Coupling`s: a four-bolt bar). Bolts are evenly pitched: bolt i at
-//!   joint_x - L/2 + (i + 1/2) L / n.
+//!   joint_x - L/2 + (i + 1/2) L / n, or where `joint_bar_bolt_positions` puts them. Options
+//!   (each documented in `PARAMETER_DOCS` with the appendix line it reads): `joint_bars`,
+//!   `joint_bar_connection` (bolts, tied, pinned), `joint_bar_offset` (eccentric links),
+//!   `rail_ends_joined` (a rigid link across the gap), `rail_rotation_held` (dof 6 of
+//!   every rail node).
 //! - Wheels: rigid 36-gon R2D2 rims (exact circles for the contact) with MASS and ROTARYI
 //!   (a solid disc, m R^2 / 2: assumption) at the centre, standing on the rail top. The
 //!   bogie: one node with MASS and ROTARYI bogie_height above the wheel centres, on one
@@ -50,10 +54,35 @@
 //! - Step `accelerate` (`accelerate_time`): velocity boundaries V on dof 1 of wheels and
 //!   bogie and -V/R on the wheels' dof 6 (rolling in +x), ramped in by a smooth step (a jump
 //!   from rest is an impulse that rings the track).
-//! - Step `run` (the rest of `run_time`): V held on dof 1, the wheels' rotation free, so they
-//!   roll under friction as the thesis' wheel with its initial rolling speed does. (Holding
-//!   -V/R would make the wheel, whose centre sits R - delta above the rail, creep at
-//!   V delta / R and slide at mu N: a braking force of 37 kN on the rail.)
+//! - Steps `run`, `cross`, `depart` (the rest of `run_time`): V held on dof 1, the wheels'
+//!   rotation free, so they roll under friction as the thesis' wheel with its initial
+//!   rolling speed does. (Holding -V/R would make the wheel, whose centre sits R - delta
+//!   above the rail, creep at V delta / R and slide at mu N: a braking force of 37 kN on the
+//!   rail. The appendix's BC-7 holds +V/R, which for travel in +x spins the wheel backwards
+//!   so that it slides at 2V; holding that changes the bar peak by +3 %.) The three differ
+//!   only in the history interval: `cross` covers the wheels within
+//!   `joint_history_window` of the joint at `joint_history_interval` (10 us).
+//!
+//! Output: frames of S, MISES, PEEQ, U, V, A; history of the wheels, the bogie, the rail,
+//! sleeper and ballast nodes near the joint, the joint bar's MISES (ABAQUS's, at each
+//! element's integration point) and MISESEND (railfe's, at the element ends) as the bar's
+//! largest and per element, the rails' largest MISES, the pad forces (S11) of the seats
+//! within two sleeper spacings of the joint (elset JOINT-PADS), the wheel-rail CFN/CFS and
+//! the energies.
+//!
+//! What the thesis fixes and what it leaves open (research/FIDELITY_2D.md):
+//! - Its track is two 12 m rails, 24 m in all, "jointed at the middle" (003 Table 3.1,
+//!   section 3.3), with no gap; the bar is one B21 RECT 0.034 x 0.087 part joined by four
+//!   all-dof kinematic couplings; no bar-rail contact, no tie, no connector. The default
+//!   here is that reading (`joint_bar_connection = "bolts"`, one bar, concentric, rail ends
+//!   free) with a 10 mm gap.
+//! - Not fixed by the appendix, and insensitive (bar peak within about +-8 % of 348 MPa):
+//!   the gap (0.5-20 mm), bar length (0.4-0.9 m), bolt positions, offset, mesh, speed, the
+//!   contact law. What changes the bar stress a lot is what the bar is: two bars (224 MPa),
+//!   tied along its length (515), rail ends also joined (62), rail rotation held (126).
+//! - The track is lightly damped (pad dashpots only: zeta ~ 0.02 for the 54-63 Hz
+//!   wheel-on-track mode), so the low-frequency force rings for 100 ms and more after the
+//!   joint.
 
 use super::builder::ModelBuilder;
 use crate::deck::zhai_hertz_constant;
@@ -83,6 +112,23 @@ pub enum ContactLaw {
     Hard,
 }
 
+/// How the joint bar is joined to the rails.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum JointBarConnection {
+    /// A rigid all-dof `*MPC BEAM` link at each bolt (the appendix's four `*Coupling` +
+    /// `*Kinematic` with no data lines, Constraint-3 to -6: every dof of a bar point tied to
+    /// a rail point).
+    Bolts,
+    /// A rigid `*MPC BEAM` link at every rail node along the bar (the bar glued to the rail:
+    /// the "one part model" sentence of 003 section 3, Strategy-1).
+    Tied,
+    /// At each bolt the rail node shares the coincident bar node's translations (a `*Tie`
+    /// of the bolted rail nodes to the bar's node line), the rotation free: a bolt that does
+    /// not clamp.
+    Pinned,
+}
+
 /// Every parameter of the model, SI units. `Default` is the thesis model; `PARAMETER_DOCS`
 /// gives each one's unit and source.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -100,6 +146,12 @@ pub struct JointedRail2dParams {
     pub joint_bar_length: f64,
     pub joint_bar_bolts: usize,
     pub joint_bar_section: [f64; 2],
+    pub joint_bars: usize,
+    pub joint_bar_connection: JointBarConnection,
+    pub joint_bar_offset: f64,
+    pub joint_bar_bolt_positions: Vec<f64>,
+    pub rail_ends_joined: bool,
+    pub rail_rotation_held: bool,
     pub pad_stiffness: f64,
     pub pad_damping: f64,
     pub pad_thickness: f64,
@@ -142,6 +194,8 @@ pub struct JointedRail2dParams {
     pub dip_wavelength: f64,
     pub field_interval: f64,
     pub history_interval: f64,
+    pub joint_history_interval: f64,
+    pub joint_history_window: f64,
     pub bulk_viscosity: [f64; 2],
 }
 
@@ -160,6 +214,12 @@ impl Default for JointedRail2dParams {
             joint_bar_length: 0.6,
             joint_bar_bolts: 4,
             joint_bar_section: [0.034, 0.087],
+            joint_bars: 1,
+            joint_bar_connection: JointBarConnection::Bolts,
+            joint_bar_offset: 0.0,
+            joint_bar_bolt_positions: Vec::new(),
+            rail_ends_joined: false,
+            rail_rotation_held: false,
             pad_stiffness: 100e6,
             pad_damping: 15e3,
             pad_thickness: 0.01,
@@ -202,6 +262,8 @@ impl Default for JointedRail2dParams {
             dip_wavelength: 2.0,
             field_interval: 0.005,
             history_interval: 5e-5,
+            joint_history_interval: 1e-5,
+            joint_history_window: 0.5,
             bulk_viscosity: [0.06, 1.2],
         }
     }
@@ -211,16 +273,22 @@ impl Default for JointedRail2dParams {
 pub const PARAMETER_DOCS: &[(&str, &str, &str)] = &[
     ("track_length", "m", "length of the track, both rails: 2 x 12 m (003 Table 3.1, section 3.3)"),
     ("joint_x", "m", "position of the joint (the gap's centre): mid-length (003 section 3.3)"),
-    ("joint_gap", "m", "gap between the rail ends: 10 mm, assumption in the thesis' 5-20 mm range"),
+    ("joint_gap", "m", "gap between the rail ends: 10 mm, assumption. The thesis model has none: two 12 m rails 'jointed at the middle' (003 Table 3.1, section 3.3; its 5-20 mm is the literature review's, about insulated joints); a positive gap is needed here. Insensitive: 0.5 mm gives the same bar peak (343 vs 348 MPa) and P2, a lower P1 (139.6 vs 145.4 kN; FIDELITY_2D section 3)"),
     ("joint_support", "-", "\"suspended\" (joint midway between two sleepers) or \"supported\" (a sleeper under the joint); 003 section 4, position of the sleeper"),
     ("rail_section", "m", "ABAQUS I section l, h, b1, b2, t1, t2, t3 (003 appendix)"),
     ("rail_density", "kg/m^3", "rail and joint bar steel (003 Table 3.1)"),
     ("rail_young", "Pa", "steel Young's modulus (003 Table 3.1)"),
     ("rail_poisson", "-", "steel Poisson's ratio (003 Table 3.1)"),
     ("rail_element", "m", "largest B21 element length of rails and joint bar: assumption (a tenth of the sleeper spacing)"),
-    ("joint_bar_length", "m", "joint bar length, centred on the joint: assumption (the thesis does not state it)"),
-    ("joint_bar_bolts", "-", "bolts, evenly pitched, half on each rail: 4 (the appendix joins its bar by four *Coupling)"),
-    ("joint_bar_section", "m", "joint bar RECT a (out of plane), b (in-plane depth) (003 appendix)"),
+    ("joint_bar_length", "m", "joint bar length, centred on the joint: assumption (the thesis does not state it). Insensitive: 0.4-0.9 m give 338-355 MPa"),
+    ("joint_bar_bolts", "-", "bolts, evenly pitched, half on each rail: 4 (the appendix joins its bar by four *Coupling, Constraint-3 to -6, ref node=m_Set-1xx, surface=s_Set-1xx_CNS_ with *Kinematic); ignored when joint_bar_bolt_positions is given"),
+    ("joint_bar_section", "m", "RECT a (out of plane), b (in-plane depth) of ONE joint bar: 'rail joint bar' *Beam Section, section=RECT 0.034, 0.087, n1 = (0, 0, -1) (003 appendix)"),
+    ("joint_bars", "-", "bars side by side, each of joint_bar_section: the planar bar is RECT joint_bars x a, b. 1: the appendix's single part, its 0.034 m the total thickness (two 17 mm plates); 2: 0.034 read as one of two plates (bar peak 224 instead of 348 MPa)"),
+    ("joint_bar_connection", "-", "\"bolts\" (a rigid all-dof *MPC BEAM at each bolt: the appendix's *Coupling + *Kinematic without data lines, all dofs), \"tied\" (a rigid link at every rail node along the bar: 003 section 3 Strategy-1's 'one part model', not the appendix; 515 MPa) or \"pinned\" (translations shared at each bolt, rotation free; needs joint_bar_offset = 0)"),
+    ("joint_bar_offset", "m", "bar axis above (+) or below (-) the rail axis, joined by eccentric rigid links: 0, assumption (the appendix's couplings do not say where the bar points lie; the fishing space between head and foot is centred 74.5 mm above the foot, the rail's axis 74 mm). Insensitive: -74 mm gives 337 MPa"),
+    ("joint_bar_bolt_positions", "m", "bolt positions from the joint (the gap's centre), half on each rail, inside the bar; empty: joint_bar_bolts evenly pitched. The appendix does not give them (its coupling sets are not in the excerpt)"),
+    ("rail_ends_joined", "-", "rail ends also joined across the gap by a rigid *MPC BEAM: false (the appendix's four couplings all join the bar; none joins the rail ends; true: 62 MPa)"),
+    ("rail_rotation_held", "-", "hold dof 6 of every rail node: false. The appendix's BC-1 (Set-100) and BC-2 (Set-101) hold dofs 1 and 6 of sets the excerpt does not list; false reads them as the far rail ends (held in x here), true as the whole rails (003 section 3.1: 'DOFs 5 and 6 are arrested'), which suppresses rail bending (rail deflection 0.5 instead of 1.9 mm; bar 126 MPa)"),
     ("pad_stiffness", "N/m", "rail pad SPRINGA per rail seat (003 Table 3.1)"),
     ("pad_damping", "N s/m", "rail pad DASHPOTA per rail seat (003 Table 3.1)"),
     ("pad_thickness", "m", "gap between rail foot and sleeper top: geometry only, assumption"),
@@ -251,7 +319,7 @@ pub const PARAMETER_DOCS: &[(&str, &str, &str)] = &[
     ("bogie_height", "m", "bogie node above the wheel centres: geometry only, assumption"),
     ("suspension_stiffness", "N/m", "primary 6500 and secondary 2555 kN/m in series (003 Eq. 3.4)"),
     ("suspension_damping", "N s/m", "10 and 30 kNs/m in series (003 Eq. 3.5)"),
-    ("contact", "-", "wheel-rail normal law: \"hertz\" (Zhai's C_H for the wheel radius) or \"hard\" (penalty, as the appendix)"),
+    ("contact", "-", "wheel-rail normal law: \"hertz\" (Zhai's C_H for the wheel radius, railfe extension) or \"hard\" (penalty: the appendix's *Surface Interaction with *Surface Behavior, pressure-overclosure=HARD). Insensitive for the bar (346 vs 348 MPa) and P2; HARD's P1 spike is a penalty artefact (281 kN)"),
     ("friction", "-", "wheel-rail Coulomb coefficient (003 appendix); 0 for frictionless rolling"),
     ("speed", "m/s", "train speed, 120 km/h (003 appendix velocity BC 33.33; rolling V/R)"),
     ("start_x", "m", "leading wheel's position at the start; the others follow at wheel_spacing: assumption"),
@@ -262,7 +330,9 @@ pub const PARAMETER_DOCS: &[(&str, &str, &str)] = &[
     ("dip_depth", "m", "Mandal's cosine dip depth at the joint (000 Eq. 7); 0: no dip"),
     ("dip_wavelength", "m", "Mandal's dip wavelength; the dip spans half of it, deepest at the joint (000 Eq. 7)"),
     ("field_interval", "s", "time between ParaView field frames"),
-    ("history_interval", "s", "time between history rows"),
+    ("history_interval", "s", "time between history rows, except while a wheel crosses the joint"),
+    ("joint_history_interval", "s", "time between history rows while a wheel is within joint_history_window of the joint (step `cross`): 10 us resolves the ~1.7 kHz P1 spike of a gapped joint (FIDELITY_2D section 5: 50 us reads 145.4 kN where 10 us reads 142.3)"),
+    ("joint_history_window", "m", "wheel travel either side of the joint covered by step `cross` (all wheels)"),
     ("bulk_viscosity", "-", "linear and quadratic bulk viscosity (003 appendix)"),
 ];
 
@@ -330,6 +400,8 @@ impl JointedRail2dParams {
             ("dip_wavelength", self.dip_wavelength),
             ("field_interval", self.field_interval),
             ("history_interval", self.history_interval),
+            ("joint_history_interval", self.joint_history_interval),
+            ("joint_history_window", self.joint_history_window),
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -409,15 +481,65 @@ impl JointedRail2dParams {
                 self.sleeper_elements
             ));
         }
-        // The innermost bolts must be on the rails, the bar inside the track.
-        let pitch = self.joint_bar_length / self.joint_bar_bolts as f64;
-        if pitch / 2.0 <= self.joint_gap / 2.0 {
+        if self.joint_bars < 1 {
+            return Err("joint_bars = 0 must be at least 1".to_string());
+        }
+        if !self.joint_bar_offset.is_finite() {
             return Err(format!(
-                "joint_bar_length = {}: the innermost bolts ({} m from the joint) fall in the gap of {} m",
-                self.joint_bar_length,
-                pitch / 2.0,
-                self.joint_gap
+                "joint_bar_offset = {} must be a number",
+                self.joint_bar_offset
             ));
+        }
+        if self.joint_bar_connection == JointBarConnection::Pinned && self.joint_bar_offset != 0.0 {
+            return Err(format!(
+                "joint_bar_connection = \"pinned\" shares the translations of coincident rail and bar nodes: it needs joint_bar_offset = 0 (not {})",
+                self.joint_bar_offset
+            ));
+        }
+        if self.rail_ends_joined && self.joint_bar_connection == JointBarConnection::Tied {
+            return Err(
+                "rail_ends_joined = true with joint_bar_connection = \"tied\": the rail ends are tied to the bar already".to_string(),
+            );
+        }
+        // The bolts must be on the rails (beyond the gap), inside the bar, on both rails.
+        let half_bar = 0.5 * self.joint_bar_length;
+        let relative: Vec<f64> = self
+            .bolt_positions()
+            .iter()
+            .map(|x| x - self.joint_x)
+            .collect();
+        if self.joint_bar_bolt_positions.is_empty() {
+            let pitch = self.joint_bar_length / self.joint_bar_bolts as f64;
+            if pitch / 2.0 <= self.joint_gap / 2.0 {
+                return Err(format!(
+                    "joint_bar_length = {}: the innermost bolts ({} m from the joint) fall in the gap of {} m",
+                    self.joint_bar_length,
+                    pitch / 2.0,
+                    self.joint_gap
+                ));
+            }
+        } else {
+            let key = "joint_bar_bolt_positions";
+            if relative.iter().any(|x| !x.is_finite()) {
+                return Err(format!("{key} = {relative:?} must hold numbers"));
+            }
+            if let Some(x) = relative
+                .iter()
+                .find(|x| x.abs() <= 0.5 * self.joint_gap || x.abs() > half_bar + 1e-12)
+            {
+                return Err(format!(
+                    "{key}: the bolt at {x} m from the joint is not on a rail inside the bar (rail ends at +-{} m, bar ends at +-{half_bar} m)",
+                    0.5 * self.joint_gap
+                ));
+            }
+            if !(relative.iter().any(|&x| x < 0.0) && relative.iter().any(|&x| x > 0.0)) {
+                return Err(format!(
+                    "{key} = {relative:?}: the bar needs a bolt on each rail"
+                ));
+            }
+            if relative.windows(2).any(|w| w[1] - w[0] < 1e-6) {
+                return Err(format!("{key} = {relative:?}: two bolts at one place"));
+            }
         }
         let margin = self.sleeper_spacing;
         if !(self.joint_x - self.joint_bar_length / 2.0 >= margin
@@ -491,13 +613,49 @@ impl JointedRail2dParams {
         (first..=last).map(|k| reference + k as f64 * s).collect()
     }
 
-    /// Bolt positions along the joint bar.
+    /// Bolt positions along the joint bar (x, ascending): `joint_bar_bolt_positions` from the
+    /// joint, or `joint_bar_bolts` evenly pitched.
     pub fn bolt_positions(&self) -> Vec<f64> {
+        if !self.joint_bar_bolt_positions.is_empty() {
+            let mut x: Vec<f64> = self
+                .joint_bar_bolt_positions
+                .iter()
+                .map(|d| self.joint_x + d)
+                .collect();
+            x.sort_by(f64::total_cmp);
+            return x;
+        }
         let n = self.joint_bar_bolts;
         let pitch = self.joint_bar_length / n as f64;
         (0..n)
             .map(|i| self.joint_x - 0.5 * self.joint_bar_length + (i as f64 + 0.5) * pitch)
             .collect()
+    }
+
+    /// The joint bar's planar section: RECT (joint_bars x a, b).
+    pub fn joint_bar_rect(&self) -> (f64, f64) {
+        let [a, b] = self.joint_bar_section;
+        (self.joint_bars as f64 * a, b)
+    }
+
+    /// Time, from the start of the accelerate step, at which the leading wheel centre
+    /// reaches x (constant speed after the smooth-step start, which lags a constant-speed
+    /// wheel by V accelerate_time / 2).
+    fn time_at(&self, x: f64) -> f64 {
+        (x - self.start_x) / self.speed + 0.5 * self.accelerate_time
+    }
+
+    /// The crossing step [start, end] (times from the start of the accelerate step): from
+    /// the leading wheel `joint_history_window` before the joint to the last wheel as far
+    /// past it, clipped to the running part of the run.
+    pub fn crossing(&self) -> (f64, f64) {
+        let w = self.joint_history_window;
+        let last_behind = (self.wheels - 1) as f64 * self.wheel_spacing;
+        let a = self.time_at(self.joint_x - w).max(self.accelerate_time);
+        let b = self
+            .time_at(self.joint_x + w + last_behind)
+            .min(self.run_time);
+        (a, b.max(a))
     }
 
     /// Height of the rail nodes (the section origin) above the ballast top.
@@ -662,6 +820,29 @@ pub fn build_model(p: &JointedRail2dParams) -> Result<Model, String> {
     b.fix("SLEEPERS", (1, 1));
     b.fix("SLEEPERS", (6, 6));
     b.fix("RAIL-ENDS", (1, 1));
+    if p.rail_rotation_held {
+        // A rail node rigidly linked to another (an MPC BEAM slave) turns with its master:
+        // hold the master's rotation instead (a boundary on a slave is refused).
+        let slaves: Vec<usize> = b.model().mpcs.iter().map(|m| m.slave).collect();
+        let masters: Vec<usize> = b.model().mpcs.iter().map(|m| m.master).collect();
+        let rails: Vec<usize> = ["RAIL-LEFT", "RAIL-RIGHT"]
+            .iter()
+            .flat_map(|s| {
+                b.model()
+                    .nsets
+                    .get(*s)
+                    .map(|n| n.members.clone())
+                    .unwrap_or_default()
+            })
+            .collect();
+        let held: Vec<usize> = rails
+            .into_iter()
+            .filter(|n| !slaves.contains(n))
+            .chain(masters)
+            .collect();
+        b.nset("RAIL-ROTATION", held);
+        b.fix("RAIL-ROTATION", (6, 6));
+    }
     steps(&mut b, p);
     b.finish()
 }
@@ -699,9 +880,17 @@ fn rails_and_joint_bar(b: &mut ModelBuilder, p: &JointedRail2dParams) -> Track {
     let (left_end, right_start) = p.rail_ends();
     let seats = p.sleeper_positions();
     let bolts = p.bolt_positions();
+    let half = 0.5 * p.joint_bar_length;
+    let bar_ends = [p.joint_x - half, p.joint_x + half];
     let rail_points = |a: f64, z: f64| {
         let mut pts = vec![a, z];
-        pts.extend(seats.iter().chain(&bolts).filter(|&&x| x > a && x < z));
+        pts.extend(
+            seats
+                .iter()
+                .chain(&bolts)
+                .chain(&bar_ends)
+                .filter(|&&x| x > a && x < z),
+        );
         subdivide(pts, p.rail_element)
     };
     let left_x = rail_points(0.0, left_end);
@@ -731,23 +920,69 @@ fn rails_and_joint_bar(b: &mut ModelBuilder, p: &JointedRail2dParams) -> Track {
         right_nodes,
     };
 
-    let half = 0.5 * p.joint_bar_length;
-    let mut bar_points = vec![p.joint_x - half, p.joint_x + half];
+    // The bar's nodes: its ends and bolts (tied: every rail node along it, so that each has
+    // a bar node to tie to), subdivided to the element size.
+    let on_bar = |x: &f64| (x - p.joint_x).abs() <= half + 1e-9;
+    let mut bar_points = bar_ends.to_vec();
     bar_points.extend(&bolts);
-    let bar_x = subdivide(bar_points, p.rail_element);
-    let (bar_nodes, _) = beam_line(b, &bar_x, y_rail, "JOINTBAR");
-    b.nset("JOINTBAR", bar_nodes.iter().copied());
-    let [a, depth] = p.joint_bar_section;
-    b.property("JOINTBAR", beam(steel, BeamShape::Rect { a, b: depth }));
-    let mut bolted = Vec::new();
-    for &x in &bolts {
-        let rail = track.node_at(x, left_end);
-        b.mpc(MpcKind::Beam, rail, bar_nodes[nearest(&bar_x, x)]);
-        bolted.push(rail);
+    if p.joint_bar_connection == JointBarConnection::Tied {
+        bar_points.extend(
+            track
+                .left_x
+                .iter()
+                .chain(&track.right_x)
+                .filter(|x| on_bar(x)),
+        );
     }
-    b.nset("BOLTS", bolted);
+    let bar_x = subdivide(bar_points, p.rail_element);
+    let (bar_nodes, _) = beam_line(b, &bar_x, y_rail + p.joint_bar_offset, "JOINTBAR");
+    b.nset("JOINTBAR", bar_nodes.iter().copied());
+    let (a, depth) = p.joint_bar_rect();
+    b.property("JOINTBAR", beam(steel, BeamShape::Rect { a, b: depth }));
+    // Rail node -> bar node links.
+    let links: Vec<(usize, usize)> = match p.joint_bar_connection {
+        JointBarConnection::Bolts | JointBarConnection::Pinned => bolts
+            .iter()
+            .map(|&x| (track.node_at(x, left_end), bar_nodes[nearest(&bar_x, x)]))
+            .collect(),
+        JointBarConnection::Tied => track
+            .left_x
+            .iter()
+            .zip(&track.left_nodes)
+            .chain(track.right_x.iter().zip(&track.right_nodes))
+            .filter(|(x, _)| on_bar(x))
+            .map(|(&x, &rail)| (rail, bar_nodes[nearest(&bar_x, x)]))
+            .collect(),
+    };
+    for &(rail, bar) in &links {
+        match p.joint_bar_connection {
+            JointBarConnection::Bolts | JointBarConnection::Tied => b.mpc(MpcKind::Beam, rail, bar),
+            // tied below, as one *Tie
+            JointBarConnection::Pinned => {}
+        }
+    }
+    b.nset("BOLTS", links.iter().map(|l| l.0));
+    if p.joint_bar_connection == JointBarConnection::Pinned {
+        // A *Tie of the bolted rail nodes (slave) to the bar's node line (master): each
+        // lies on a bar node, so it takes that node's translations; tied beam nodes keep
+        // their rotations (engine::tie), so the bolt is a pin.
+        b.node_surface("BOLT-NODES", links.iter().map(|l| l.0));
+        b.element_surface("JOINTBAR-LINE", "JOINTBAR", 1);
+        b.tie("BOLT-PINS", "BOLT-NODES", "JOINTBAR-LINE", false, None);
+    }
+    if p.rail_ends_joined {
+        let (last_left, first_right) = (
+            track.left_nodes[track.left_nodes.len() - 1],
+            track.right_nodes[0],
+        );
+        b.mpc(MpcKind::Beam, first_right, last_left);
+    }
     track
 }
+
+/// Rail seats whose pad forces the history records: those within this many sleeper
+/// spacings of the joint (4 seats at a suspended joint, 5 at a supported one).
+pub const JOINT_SEATS: f64 = 2.0;
 
 /// Sleepers (B21, RECT), bottom fibre on the ballast top, and the rail pads: SPRINGA +
 /// DASHPOTA from each rail seat to the sleeper centre. Returns (sleeper positions, sleeper
@@ -764,6 +999,8 @@ fn sleepers_and_pads(
     let mut sleeper_nodes = Vec::new();
     let mut pads_full = Vec::new(); // (rail node, sleeper node)
     let mut pads_half = Vec::new();
+    // Seat x of each pad pair, in the order of pads_full and pads_half.
+    let (mut full_x, mut half_x) = (Vec::new(), Vec::new());
     let mut seat_nodes = Vec::new();
     let n = p.sleeper_elements;
     let last_left = track.left_nodes[track.left_nodes.len() - 1];
@@ -779,10 +1016,12 @@ fn sleepers_and_pads(
         if xs > left_end && xs < right_start {
             pads_half.push([last_left, centre]);
             pads_half.push([first_right, centre]);
+            half_x.extend([xs, xs]);
             seat_nodes.extend([last_left, first_right]);
         } else {
             let rail = track.node_at(xs, left_end);
             pads_full.push([rail, centre]);
+            full_x.push(xs);
             seat_nodes.push(rail);
         }
     }
@@ -793,7 +1032,7 @@ fn sleepers_and_pads(
     b.nset("SLEEPER-CENTRES", centres.iter().copied());
     b.nset("TRACK-TOP", seat_nodes);
 
-    let mut groups = vec![("", p.pad_stiffness, p.pad_damping, pads_full)];
+    let mut groups = vec![("", p.pad_stiffness, p.pad_damping, pads_full, full_x)];
     if !pads_half.is_empty() {
         // The sleeper under the gap carries one half pad under each rail end.
         groups.push((
@@ -801,18 +1040,29 @@ fn sleepers_and_pads(
             0.5 * p.pad_stiffness,
             0.5 * p.pad_damping,
             pads_half,
+            half_x,
         ));
     }
     let mut pads = Vec::new();
-    for (suffix, stiffness, coefficient, pairs) in groups {
+    let mut near = Vec::new();
+    let is_near = |x: f64| (x - p.joint_x).abs() <= JOINT_SEATS * p.sleeper_spacing + 1e-9;
+    for (suffix, stiffness, coefficient, pairs, xs) in groups {
         let springs = format!("PAD-SPRINGS{suffix}");
         let dashpots = format!("PAD-DASHPOTS{suffix}");
-        pads.extend(b.elements(ElementType::SPRINGA, &springs, &pairs));
-        pads.extend(b.elements(ElementType::DASHPOTA, &dashpots, &pairs));
+        let s = b.elements(ElementType::SPRINGA, &springs, &pairs);
+        let d = b.elements(ElementType::DASHPOTA, &dashpots, &pairs);
+        for (k, &x) in xs.iter().enumerate() {
+            if is_near(x) {
+                near.extend([s[k], d[k]]);
+            }
+        }
+        pads.extend(s);
+        pads.extend(d);
         b.property(&springs, Property::Spring { stiffness });
         b.property(&dashpots, Property::Dashpot { coefficient });
     }
     b.elset("PADS", pads);
+    b.elset("JOINT-PADS", near);
     (seats, centres)
 }
 
@@ -1068,8 +1318,12 @@ fn steps(b: &mut ModelBuilder, p: &JointedRail2dParams) {
         interval: OutputInterval::TimeInterval(p.history_interval),
         node,
         element: vec![
-            b.element_output(Some("JOINTBAR"), &["MISES"], Some(Reduce::Max)),
+            b.element_output(Some("JOINTBAR"), &["MISES", "MISESEND"], Some(Reduce::Max)),
             b.element_output(Some("RAILS"), &["MISES"], Some(Reduce::Max)),
+            // Per bar element (integration point and ends), and the pad forces (S11 of the
+            // SPRINGA and DASHPOTA: their axial force) of the seats near the joint.
+            b.element_output(Some("JOINTBAR"), &["MISES", "MISESEND"], None),
+            b.element_output(Some("JOINT-PADS"), &["S11"], None),
         ],
         energy: ModelBuilder::all_energies(),
         contact: vec![b.contact_output("WHEEL-RAIL", &["CFN", "CFS"])],
@@ -1087,14 +1341,35 @@ fn steps(b: &mut ModelBuilder, p: &JointedRail2dParams) {
     ];
     b.add_step(accelerate);
 
-    let run_period = ((p.run_time - p.accelerate_time) * 1e9).round() / 1e9;
-    let mut run = b.explicit_step("run", run_period);
-    run.explicit.bulk_viscosity = (b1, b2);
-    run.boundaries = vec![
-        b.boundary("WHEEL", (1, 1), p.speed, Velocity, None),
-        b.boundary("BOGIE", (1, 1), p.speed, Velocity, None),
+    // The running part: `run` (approach), `cross` (the wheels within joint_history_window
+    // of the joint, history every joint_history_interval), `depart`; the same boundaries in
+    // each, so for the wheels it is one step. A part of zero length is left out.
+    let (cross_a, cross_b) = p.crossing();
+    let round = |t: f64| (t * 1e9).round() / 1e9;
+    let parts = [
+        (
+            "run",
+            round(cross_a - p.accelerate_time),
+            p.history_interval,
+        ),
+        ("cross", round(cross_b - cross_a), p.joint_history_interval),
+        ("depart", round(p.run_time - cross_b), p.history_interval),
     ];
-    b.add_step(run);
+    for (name, period, interval) in parts {
+        if period <= 0.0 {
+            continue;
+        }
+        let mut step = b.explicit_step(name, period);
+        step.explicit.bulk_viscosity = (b1, b2);
+        step.boundaries = vec![
+            b.boundary("WHEEL", (1, 1), p.speed, Velocity, None),
+            b.boundary("BOGIE", (1, 1), p.speed, Velocity, None),
+        ];
+        for h in &mut step.history_outputs {
+            h.interval = OutputInterval::TimeInterval(interval);
+        }
+        b.add_step(step);
+    }
 }
 
 #[cfg(test)]
