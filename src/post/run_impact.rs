@@ -9,9 +9,12 @@
 //! - the search start: [`ImpactRequest::lead`] (0.1 m) of wheel travel before the arrival,
 //!   and the search end as far after it (the first burst must begin in between);
 //! - the running step: the step (from summary.json's steps) in which the wheel reaches the
-//!   joint; P0 is measured over the [`ImpactRequest::p0_window`] (50 ms) before the search
-//!   start, but not before that step starts (so the load ramp and the acceleration are never
-//!   averaged in), and must be settled (`post::impact`).
+//!   joint, together with the steps just before it that only continue it (the deck gives
+//!   them the same boundary conditions, loads, damping and mass scaling: a step that only
+//!   changes the output, such as the jointed-rail generator's `cross` at a finer history
+//!   interval); P0 is measured over the [`ImpactRequest::p0_window`] (50 ms) before the
+//!   search start, but not before the running step starts (so the load ramp and the
+//!   acceleration are never averaged in), and must be settled (`post::impact`).
 //!
 //! When the arrival cannot be told (no deck, no rails, no wheel displacement, the wheel never
 //! reaches the joint) it is an error that says which and which option to give, never a P0 of
@@ -187,10 +190,24 @@ fn frame(
     summary: Option<&Summary>,
     req: &ImpactRequest,
 ) -> Result<Frame, Error> {
-    let passage = match (req.search_start, req.arrival) {
-        (Some(_), None) => None,
-        _ => Some(find_passage(dir, history, summary, req)?),
+    let deck = match summary {
+        Some(s) if !s.deck.is_empty() => locate_deck(dir, &s.deck),
+        _ => None,
     };
+    let needs_passage = !matches!((req.search_start, req.arrival), (Some(_), None));
+    // The deck is needed for the passage (an unreadable one is then an error); for the
+    // steps it only helps.
+    let model = match &deck {
+        Some(path) if needs_passage => Some(crate::deck::read(path)?),
+        Some(path) => crate::deck::read(path).ok(),
+        None => None,
+    };
+    let passage = if needs_passage {
+        Some(find_passage(dir, history, model.as_ref(), req)?)
+    } else {
+        None
+    };
+    let continues = model.as_ref().map(continuing_steps).unwrap_or_default();
     let search_start = match (req.search_start, &passage) {
         (Some(s), _) => s,
         (None, Some(p)) if p.speed > 0.0 => p.arrival - req.lead / p.speed,
@@ -207,14 +224,17 @@ fn frame(
     let history_start = history.time.first().copied().unwrap_or(0.0);
     let steps = summary.map(step_starts).unwrap_or_default();
     let reference = passage.as_ref().map_or(search_start, |p| p.arrival);
-    let step = steps
-        .iter()
-        .rev()
-        .find(|(start, _)| *start <= reference)
-        .cloned();
-    let floor = step
-        .as_ref()
-        .map_or(history_start, |s| s.0)
+    let index = steps.iter().rposition(|(start, _)| *start <= reference);
+    let step = index.map(|k| steps[k].clone());
+    // Back over the steps the running step only continues.
+    let first = index.map(|mut k| {
+        while k > 0 && continues.get(k).copied().unwrap_or(false) {
+            k -= 1;
+        }
+        k
+    });
+    let floor = first
+        .map_or(history_start, |k| steps[k].0)
         .max(history_start);
     // As far after the arrival as the search starts before it.
     let search_end = passage
@@ -228,6 +248,30 @@ fn frame(
         p0_window: ((search_start - req.p0_window).max(floor), search_start),
         step: step.map(|s| s.1),
     })
+}
+
+/// Per step, whether it only continues the step before it: the same boundary conditions,
+/// concentrated and distributed loads, bolt loads, global damping and mass scaling (what it
+/// may change is the output and the procedure's time period). The first step continues
+/// nothing.
+pub fn continuing_steps(model: &crate::model::Model) -> Vec<bool> {
+    let loading = |s: &crate::model::Step| {
+        serde_json::to_value((
+            &s.boundaries,
+            &s.cloads,
+            &s.dloads,
+            &s.bolt_loads,
+            s.global_damping,
+            &s.mass_scaling,
+            s.explicit.bulk_viscosity,
+            s.frequency.is_some(),
+        ))
+        .ok()
+    };
+    let keys: Vec<_> = model.steps.iter().map(loading).collect();
+    (0..keys.len())
+        .map(|k| k > 0 && keys[k].is_some() && keys[k] == keys[k - 1])
+        .collect()
 }
 
 /// The start time and name of each step.
@@ -249,7 +293,7 @@ fn step_starts(summary: &Summary) -> Vec<(f64, String)> {
 fn find_passage(
     dir: &Path,
     history: &History,
-    summary: Option<&Summary>,
+    model: Option<&crate::model::Model>,
     req: &ImpactRequest,
 ) -> Result<JointPassage, Error> {
     let cannot = |why: String| -> Error {
@@ -259,14 +303,6 @@ fn find_passage(
              (--search-start) and the static load (--static)"
         ))
         .into()
-    };
-    let deck = match summary {
-        Some(s) if !s.deck.is_empty() => locate_deck(dir, &s.deck),
-        _ => None,
-    };
-    let model = match &deck {
-        Some(path) => Some(crate::deck::read(path)?),
-        None => None,
     };
     let joint_x = match (req.joint_x, &model) {
         (Some(x), _) => x,
