@@ -23,3 +23,4 @@ pub mod passage;
 pub mod plot;
 pub mod run_impact;
 pub mod spectrum;
+pub mod track_params;
