@@ -21,7 +21,7 @@
 //!   track's alone.
 //! - **m_e** from the P1 spike: the wheel and the struck rail mass on the contact spring,
 //!   w_1^2 = K_H (1/m_u + 1/m_e), so 1/m_e = w_1^2 / K_H - 1/m_u. The spike's frequency is
-//!   read from its first half period ([`first_spike`]): the burst of `post::impact` carries
+//!   read from its rise, a quarter period ([`first_spike`]): the burst of `post::impact` carries
 //!   the rail's ~6 kHz ripple, whose crests would set its span.
 
 use super::spectrum::SignalError;
@@ -244,11 +244,14 @@ pub fn effective_mass(f1: f64, hertz: f64, wheel_mass: f64) -> Result<f64, Signa
 /// with gain 0.98 and 6 kHz with 0.004.
 pub const SPIKE_CUTOFF: f64 = 3000.0;
 
-/// The frequency of the first P1 spike of the force `f` (Hz) and the span of its half
-/// period (s): the first excursion, after `window.0`, of F_s - L above zero that reaches half
-/// the largest one in `window`, where F_s is F low-passed at [`SPIKE_CUTOFF`] over the window
-/// (which must be sampled finely, a 10 us history) and L the P2-band low-pass of the whole
-/// record at `cutoff` (post::impact). The excursion is half a period of the spike.
+/// The frequency of the first P1 spike of the force `f` (Hz) and its rise (start, peak),
+/// s. The spike is the first excursion, after `window.0`, of F_s - L above zero that reaches
+/// half the largest one in `window`, where F_s is F low-passed at [`SPIKE_CUTOFF`] over the
+/// window (which must be sampled finely, a 10 us history) and L the P2-band low-pass of the
+/// whole record at `cutoff` (post::impact). Its peak is F_s's largest value in the excursion
+/// (the zero-phase filter keeps a symmetric pulse's peak where it is; it widens the pulse,
+/// so the excursion's own length would read the spike slow); its start is where the raw
+/// F - L last crosses zero before the peak. Start to peak is a quarter period.
 pub fn first_spike(
     t: &[f64],
     f: &[f64],
@@ -267,6 +270,7 @@ pub fn first_spike(
         .zip(&smooth)
         .map(|(&i, s)| s - low[i])
         .collect();
+    let raw: Vec<f64> = inside.iter().map(|&i| f[i] - low[i]).collect();
     let largest = h.iter().fold(0.0_f64, |m, &x| m.max(x));
     if largest <= 0.0 {
         return Err(SignalError("no spike above the low-passed force".into()));
@@ -275,22 +279,25 @@ pub fn first_spike(
         .iter()
         .position(|&x| x >= 0.5 * largest)
         .unwrap_or_default();
-    let (mut a, mut b) = (k, k);
-    while a > 0 && h[a - 1] > 0.0 {
+    let mut end = k;
+    while end + 1 < h.len() && h[end + 1] > 0.0 {
+        end += 1;
+    }
+    let peak = (k..=end)
+        .max_by(|&a, &b| h[a].total_cmp(&h[b]))
+        .unwrap_or(k);
+    let mut a = peak;
+    while a > 0 && raw[a - 1] > 0.0 {
         a -= 1;
     }
-    while b + 1 < h.len() && h[b + 1] > 0.0 {
-        b += 1;
-    }
-    if a == 0 || b + 1 == h.len() {
+    if a == 0 || end + 1 == h.len() {
         return Err(SignalError(
             "the first spike is not inside the window".to_string(),
         ));
     }
-    // The zero crossings, interpolated.
-    let cross = |i: usize| tw[i] + (tw[i + 1] - tw[i]) * h[i] / (h[i] - h[i + 1]);
-    let (ta, tb) = (cross(a - 1), cross(b));
-    Ok((0.5 / (tb - ta), (ta, tb)))
+    // The zero crossing of the raw F - L, interpolated.
+    let start = tw[a - 1] + (tw[a] - tw[a - 1]) * raw[a - 1] / (raw[a - 1] - raw[a]);
+    Ok((0.25 / (tw[peak] - start), (start, tw[peak])))
 }
 
 /// The frequency of a burst of `crests` strong crests over `span` seconds (module comment).
@@ -325,9 +332,9 @@ mod tests {
     fn the_first_spike_is_read_through_the_ripple() {
         // P0 = 100 kN, a 1.8 kHz half-sine spike of 50 kN at t = 0.1 s, a 6 kHz ripple of
         // 8 kN on it and after it, a 50 Hz hump of 20 kN starting with it; 10 us samples.
-        // The spike's half period is 0.278 ms; the 3 kHz low-pass and the interpolated
-        // zero crossings read it to a few percent (the hump's slope shifts the crossings by
-        // its rise over the spike, ~2 %): 5 %.
+        // The spike's quarter period is 0.139 ms: its peak on the 10 us grid (+-5 us, 4 %
+        // of the quarter) and the start where F - L crosses zero, late by L's share of
+        // the spike (~2 kN over a rise of 565 kN/ms: 2 %): 5 %.
         let f1 = 1800.0;
         let t: Vec<f64> = (0..20_000).map(|k| k as f64 * 1e-5).collect();
         let f: Vec<f64> = t
@@ -355,6 +362,7 @@ mod tests {
         let (f, (a, b)) = first_spike(&t, &f, (0.095, 0.11), 200.0).unwrap();
         assert!((f - f1).abs() < 0.05 * f1, "{f} Hz over {a}..{b}");
         assert!((a - 0.1).abs() < 0.05 / f1, "{a}");
+        assert!((b - 0.1 - 0.25 / f1).abs() < 0.05 / f1, "{b}");
     }
 
     #[test]
