@@ -1298,7 +1298,7 @@ fn jenkins_section(
     let uk = jenkins(245.0, t.kt, 55.5e3, 60.0);
     let _ = writeln!(
         out,
-        "\nm_e from the P1 spike: its first half period ({:.2} kHz, read below the rail's ~6 kHz \
+        "\nm_e from the P1 spike: its rise, a quarter period ({:.2} kHz, read below the rail's ~6 kHz \
          ripple, `post::track_params::first_spike`) with the wheel on K_H: 1/m_e = w_1^2 / K_H - \
          1/m_u gives m_e = {}.\n\n\
          | | railfe | Jenkins, model-derived (joint k_t, m_t, c_t; m_e) | Jenkins, UK constants (m_t 245 kg, c_t 55.5 kN s/m, m_e 60 kg; joint k_t) |\n|---|---|---|---|\n\
@@ -1402,13 +1402,30 @@ fn discussion(results: &[CaseResult], modes: &[Mode]) -> String {
             1e3 * b.rail_u2
         ))
     );
+    let mut speed: Vec<&CaseResult> = results
+        .iter()
+        .filter(|r| r.study == "speed" || r.label == "base")
+        .collect();
+    speed.sort_by(|a, b| a.params.speed.total_cmp(&b.params.speed));
+    let past: Vec<f64> = speed.iter().map(|r| r.rail_past_u2).collect();
     let _ = writeln!(
         out,
         "- **Speed.** The largest rail deflection along the bar is the joint's quasi-static dip \
          under the wheel and does not grow with speed here (the speeds are far below the \
-         track's critical speeds); what grows is the response where P2 acts, past the joint, \
-         and the sleepers' and ballast's. The thesis' displacement figures are path plots at a \
-         frame it does not state."
+         track's critical speeds). The sleepers' and the ballast's near the joint grow with \
+         speed, as the thesis says. The rail past the joint, read at its seats 0.3-2 m past \
+         it ({}), {}. The thesis' displacement figures are path plots at a frame it does not \
+         state.",
+        list(&past, mm),
+        if monotone(&past, true) {
+            "grows with speed too".to_string()
+        } else {
+            "grows from the slowest to the fastest run but not at every step, so that check \
+             fails: the seats sample the rail at 0.5 m steps only (FIDELITY_2D's envelope \
+             along the whole rail, read from field frames, grew at every step; this runner \
+             does not record the rail between the seats)"
+                .to_string()
+        }
     );
     let _ = writeln!(
         out,
