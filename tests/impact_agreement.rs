@@ -106,7 +106,10 @@ fn run_summary_summary_json_and_post_impact_agree() {
         (arrival - (run_start + 1.2 / 33.33)).abs() < 0.5e-3,
         "{arrival}"
     );
-    assert_eq!(c["running_step"], "run");
+    // The wheel reaches the joint in the generator's `cross` step (the running step's part
+    // with the finer history); `run` before it only differs in its output, so P0 is
+    // measured back to the start of `run`.
+    assert_eq!(c["running_step"], "cross");
     let window = c["P0_window"].as_array().unwrap();
     assert!(
         (window[0].as_f64().unwrap() - run_start).abs() < 1e-9,

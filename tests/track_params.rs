@@ -104,10 +104,12 @@ fn track_parameters_of_the_two_mass_track_from_its_step_response() {
     // interpolation, see post::track_params' unit test) amplified by dd / (dd - dF/K_H) =
     // 1 + k_t/K_H: 1e-3.
     assert!((got.kt - kt).abs() < 1e-3 * kt, "k_t {}", got.kt);
-    // w_n to 1e-3 (the crossings' spacing over 7 periods), so m_u + m_t to 2e-3 of 608 kg,
-    // 1e-3 of k_t included: 3e-3.
+    // w_n from the crossings' mean spacing over 7 periods: the contact mode (4.5 kHz,
+    // zeta_h = c_t / (2 m_t w_h) = 0.01, excited by the 2 ms ramp) still rings through the
+    // record and shifts each crossing by up to its amplitude over the low mode's slope,
+    // a few 1e-3 of w_n; m_u + m_t goes as w_n^-2: 1 %.
     assert!(
-        (got.mt + mu - total).abs() < 3e-3 * total,
+        (got.mt + mu - total).abs() < 0.01 * total,
         "m_t {} vs {}",
         got.mt,
         total - mu
