@@ -145,6 +145,12 @@ fn kmh(v_kmh: f64) -> f64 {
     v_kmh / 3.6
 }
 
+/// A change of the base parameters.
+type Variant = Box<dyn Fn(&mut JointedRail2dParams)>;
+
+/// Named force series for a figure.
+type Series = Vec<(String, Vec<(f64, f64)>)>;
+
 fn cases() -> Vec<Case> {
     use crate::mesh::jointed_rail_2d::{ContactLaw, JointBarConnection};
     let v0 = JointedRail2dParams::default().speed;
@@ -184,7 +190,7 @@ fn cases() -> Vec<Case> {
     p.dip_depth = 1e-3;
     push("dip", "dip-1mm".into(), p);
     // Readings of the appendix the thesis leaves open (generator options).
-    let variants: Vec<(&str, Box<dyn Fn(&mut JointedRail2dParams)>)> = vec![
+    let variants: Vec<(&str, Variant)> = vec![
         ("two-bars", Box::new(|p| p.joint_bars = 2)),
         (
             "tied",
@@ -1027,7 +1033,7 @@ fn write_report(
             .map(|&(t, f)| (1e3 * t, f / 1e3))
             .collect()
     };
-    let group = |labels: &[&str]| -> Vec<(String, Vec<(f64, f64)>)> {
+    let group = |labels: &[&str]| -> Series {
         labels
             .iter()
             .filter_map(|l| by(l))
@@ -1214,7 +1220,7 @@ fn jenkins_section(
     steps: &[(&str, StepLoad)],
     dir: &Path,
     figures: &mut Vec<PathBuf>,
-    group: &dyn Fn(&[&str]) -> Vec<(String, Vec<(f64, f64)>)>,
+    group: &dyn Fn(&[&str]) -> Series,
 ) -> Result<String, Error> {
     let mut out = String::new();
     let (Some(d), Some(b)) = (dip, base) else {
