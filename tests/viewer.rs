@@ -177,7 +177,11 @@ fn the_joint_bar_is_one_part_and_the_envelope_holds_the_history_peak() {
     let envelope = read_frames(&dir.join("short_envelope.pvd"));
     // One frame per step: settle, accelerate and the running steps (the generator splits
     // the run where the wheel crosses the joint, for its finer history).
-    assert_eq!(envelope.len(), model.steps.len(), "one envelope frame per step");
+    assert_eq!(
+        envelope.len(),
+        model.steps.len(),
+        "one envelope frame per step"
+    );
     assert!(envelope.len() >= 3);
     let mut start = 0.0;
     for (k, e) in envelope.iter().enumerate() {
