@@ -838,21 +838,19 @@ impl<'a> Runner<'a> {
             .list
             .iter()
             .filter(|c| c.kind == crate::model::BoundaryKind::Velocity && c.amplitude.is_none())
-            .filter(|c| {
+            .filter_map(|c| {
                 let (n, d) = (c.node as usize, c.dof as usize);
                 let now = if d < 3 { st.v[n][d] } else { st.vr[n][d - 3] };
-                (c.value - now).abs() > 1e-12 * c.value.abs().max(1.0)
+                ((c.value - now).abs() > 1e-12 * c.value.abs().max(1.0)).then_some((c, now))
             })
             .collect();
-        jumps.first().map(|c| {
-            let (n, d) = (c.node as usize, c.dof as usize);
-            let now = if d < 3 { st.v[n][d] } else { st.vr[n][d - 3] };
+        jumps.first().map(|(c, now)| {
             format!(
                 "step {}: {} prescribed velocit{} jump at the step start (node {} dof {} from {now:.4e} to {}): give the *Boundary an amplitude to start smoothly; the energy balance counts the impulse",
                 step.name,
                 jumps.len(),
                 if jumps.len() == 1 { "y" } else { "ies" },
-                self.engine.mesh.node_name(n),
+                self.engine.mesh.node_name(c.node as usize),
                 c.dof + 1,
                 c.value
             )

@@ -228,41 +228,6 @@ impl Support {
         s
     }
 
-    /// The surface at this point for current positions x0 + u.
-    pub fn evaluate(&self, x0: &[[f64; 3]], u: &[[f64; 3]]) -> SurfacePoint {
-        let mut s = SurfacePoint::default();
-        for k in 0..self.count {
-            let n = self.nodes[k];
-            let p = [x0[n][0] + u[n][0], x0[n][1] + u[n][1], x0[n][2] + u[n][2]];
-            for d in 0..3 {
-                s.p[d] += self.w[k] * p[d];
-                s.p_x[d] += self.w_x[k] * p[d];
-                s.p_z[d] += self.w_z[k] * p[d];
-                s.p_xx[d] += self.w_xx[k] * p[d];
-                s.p_xz[d] += self.w_xz[k] * p[d];
-                s.p_zz[d] += self.w_zz[k] * p[d];
-            }
-        }
-        s
-    }
-
-    /// The point of the undeformed surface (`evaluate` with u = 0).
-    pub fn evaluate_reference(&self, x0: &[[f64; 3]]) -> SurfacePoint {
-        let mut s = SurfacePoint::default();
-        for k in 0..self.count {
-            let p = x0[self.nodes[k]];
-            for d in 0..3 {
-                s.p[d] += self.w[k] * p[d];
-                s.p_x[d] += self.w_x[k] * p[d];
-                s.p_z[d] += self.w_z[k] * p[d];
-                s.p_xx[d] += self.w_xx[k] * p[d];
-                s.p_xz[d] += self.w_xz[k] * p[d];
-                s.p_zz[d] += self.w_zz[k] * p[d];
-            }
-        }
-        s
-    }
-
     /// sum_i w_i v_i: the material point's share of a nodal field (e.g. the increment).
     pub fn combine(&self, v: &[[f64; 3]]) -> [f64; 3] {
         let mut out = [0.0; 3];
@@ -711,8 +676,7 @@ mod tests {
             let sw: f64 = s.w[..s.count].iter().sum();
             assert!((sw - 1.0).abs() < 1e-14);
             // The surface through the flat reference nodes is the plane y = 0 at (x, z).
-            let u = vec![[0.0; 3]; x0.len()];
-            let p = s.evaluate(&x0, &u);
+            let p = s.field(&x0);
             assert!((p.p[0] - 0.023).abs() < 1e-15 && (p.p[2] - 0.07).abs() < 1e-15);
             assert!((p.p_x[0] - 1.0).abs() < 1e-12 && (p.p_z[2] - 1.0).abs() < 1e-12);
             // At a node the weight is 1 on that node only.
