@@ -66,7 +66,7 @@ impl TieSet {
                     ))
                 })?;
             let master_nodes: Vec<usize> = facets.iter().flatten().copied().collect();
-            let mut untied = 0usize;
+            let mut untied = Vec::new();
             for s in surface_nodes(model, surface(&tie.slave)?) {
                 if master_nodes.contains(&s) {
                     continue; // a node shared by both surfaces is already continuous
@@ -90,13 +90,21 @@ impl TieSet {
                         set.masters.push(m);
                         set.weights.push(w);
                     }
-                    None => untied += 1,
+                    None => untied.push(s),
                 }
             }
-            if untied > 0 {
+            if !untied.is_empty() {
+                // Name the first few: a user finds them in the deck or in ParaView.
+                let names: Vec<String> =
+                    untied.iter().take(5).map(|&n| model.node_name(n)).collect();
                 warnings.push(format!(
-                    "{}: *Tie {}: {untied} slave node(s) farther than the position tolerance from the master surface {} are not tied",
-                    tie.origin, tie.name, tie.master
+                    "{}: *Tie {}: {} slave node(s) farther than the position tolerance from the master surface {} are not tied ({}{})",
+                    tie.origin,
+                    tie.name,
+                    untied.len(),
+                    tie.master,
+                    names.join(", "),
+                    if untied.len() > 5 { ", ..." } else { "" }
                 ));
             }
         }
@@ -184,14 +192,23 @@ fn best_projection(
             (s.gap, [1.0 - s.xi, s.xi, 0.0, 0.0], dist(a, b))
         };
         let tol = tolerance.unwrap_or(DEFAULT_TOLERANCE * size);
-        if gap.abs() <= tol && best.as_ref().is_none_or(|b| gap.abs() < b.0) {
-            let mut point = [0.0; 3];
-            for (k, &n) in nodes.iter().enumerate() {
-                for d in 0..3 {
-                    point[d] += weights[k] * x0[n][d];
-                }
+        if gap.abs() > tol {
+            continue;
+        }
+        let mut point = [0.0; 3];
+        for (k, &n) in nodes.iter().enumerate() {
+            for d in 0..3 {
+                point[d] += weights[k] * x0[n][d];
             }
-            best = Some((gap.abs(), f, weights, point));
+        }
+        // Ranked by the distance to the projected point, not by the normal gap: a node
+        // just beyond a face's edge projects onto it (within PROJECTION_TOLERANCE) and is
+        // clamped to the edge with the same gap as on the face it lies on, and adjusting it
+        // there would move it along the surface (a sleeper node 3 mm past a ballast face
+        // edge moved onto it and collapsed its element).
+        let distance = dist(p, point);
+        if best.as_ref().is_none_or(|b| distance < b.0) {
+            best = Some((distance, f, weights, point));
         }
     }
     best.map(|(_, f, w, p)| (f, w, p))
@@ -199,4 +216,37 @@ fn best_projection(
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two 150 mm faces of a flat surface side by side (z 0-0.15, 0.15-0.30), a slave node
+    /// on the plane 3 mm into the second: within PROJECTION_TOLERANCE of the first face's
+    /// edge (xi = 1.04), where that face's clamped projection has the same zero gap. The
+    /// node must project onto the second face at its own position, not onto the edge.
+    #[test]
+    fn a_node_past_a_face_edge_projects_onto_the_face_it_lies_on() {
+        let x0 = [
+            [0.0, 0.0, 0.0],
+            [0.1, 0.0, 0.0],
+            [0.1, 0.0, 0.15],
+            [0.0, 0.0, 0.15],
+            [0.1, 0.0, 0.30],
+            [0.0, 0.0, 0.30],
+        ];
+        // Normals +y: (x, z) ordered so that (x1 - x0) x (x3 - x0) points up.
+        let facets = vec![vec![0, 3, 2, 1], vec![3, 5, 4, 2]];
+        let p = [0.05, 0.0, 0.153];
+        let (facet, weights, point) = best_projection(&x0, &facets, p, None).unwrap();
+        assert_eq!(facet, 1);
+        assert!(dist(point, p) < 1e-15, "{point:?}");
+        assert!((weights.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+        // Either face order: the same answer.
+        let swapped = vec![facets[1].clone(), facets[0].clone()];
+        let (facet, _, point) = best_projection(&x0, &swapped, p, None).unwrap();
+        assert_eq!(facet, 0);
+        assert!(dist(point, p) < 1e-15, "{point:?}");
+    }
 }
