@@ -18,6 +18,9 @@ pub enum IrjRails {
     /// The rail at x < 0.
     Right,
     Both,
+    /// No joint: a plain track, both rails continuous (the fine zone stays around `irj.z`),
+    /// the reference a joint is compared with.
+    None,
 }
 
 /// The rail-bar interface.
@@ -446,7 +449,7 @@ pub const PARAMETER_DOCS: &[(&str, &str, &str, &str)] = &[
     ("fastener", "columns", "-", "rail-foot node columns per seat carrying springs, evenly across the foot; 0: every foot-base node (the default: a dashpot c on a node of mass m limits the increment to m / c, so the seat's damping must be shared by enough nodes; 3 columns x 3 rows on the 8 mm rail give 0.25 us) [U]"),
     ("fastener", "rows", "-", "rail-foot node rows (z stations) per seat carrying springs, evenly among the stations in the seat; 0: every station [U]"),
     ("irj", "z", "m", "end-post centre: mid-track, midway between two sleepers [S §5.1]"),
-    ("irj", "rails", "-", "rails with an IRJ: \"both\", \"left\" (x > 0: left in the direction of travel +z) or \"right\" [U: Xiao silent]"),
+    ("irj", "rails", "-", "rails with an IRJ: \"both\", \"left\" (x > 0: left in the direction of travel +z), \"right\", or \"none\" (a plain track, the reference for a joint) [U: Xiao silent]"),
     ("irj", "endpost_thickness", "m", "fibre-glass end-post [S Table 2]"),
     ("irj", "endpost_e", "Pa", "[S Table 2]"),
     ("irj", "endpost_nu", "-", "[S Table 2]"),
@@ -1104,6 +1107,7 @@ impl Irj3dParams {
             IrjRails::Right => [true, false],
             IrjRails::Left => [false, true],
             IrjRails::Both => [true, true],
+            IrjRails::None => [false, false],
         }
     }
 }
