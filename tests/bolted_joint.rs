@@ -274,3 +274,83 @@ fn a_pre_tension_section_loads_a_beam_bolt_as_bolt_load_does() {
     assert!(((r.mean_cfn - s.mean_cfn) / p).abs() < 1e-9);
     assert!(((r.pull_at_slip - s.pull_at_slip) / p).abs() < 1e-9);
 }
+
+/// A compressive pretension (`*Bolt Load` with a negative force, SPRINGA sets only): a
+/// suspension spring carrying its static load. A 1000 kg mass on a SPRINGA of k = 1e9 N/m
+/// above a fixed node, under gravity, the spring pretensioned to -M g in step 1 and fixed
+/// (`fix`) in step 2; the same force on a beam bolt is refused with its line.
+///
+/// A pretension set at a step start acts from the first element pass, after the first
+/// accelerations: the mass starts with the half-step velocity -g dt1 / 2 of one free
+/// increment (the lag of any force the element pass computes; zero for a ramped bolt),
+/// and since a held force has no stiffness it keeps that velocity. So step 1 checks the
+/// force balance (S11 = -M g, no acceleration after the first increment) and step 2 the
+/// hold (the spring elastic about the length reached: S11 = -M g + k (u - u_fix), the
+/// mass sinking shortens it).
+#[test]
+fn a_compressive_pretension_holds_a_sprung_mass_at_rest() {
+    let (m, k, g) = (1000.0, 1e9, 9.81);
+    let deck = |load: &str| {
+        format!(
+            "*Node\n1, 0, 0, 0\n2, 0, 1, 0\n*Element, type=SPRINGA, elset=NEST\n1, 1, 2\n*Spring, elset=NEST\n{k:e}\n*Element, type=MASS, elset=BODY\n2, 2\n*Mass, elset=BODY\n{m:e}\n*Boundary\n1, 1, 3\n2, 1, 1\n2, 3, 3\n*Nset, nset=N2\n2\n*Step, name=preload\n*Dynamic, Explicit\n, 0.05\n{load}*Dload\nBODY, GRAV, {g}, 0, -1, 0\n*Output, history, frequency=1\n*Element Output, elset=NEST\nS11\n*Node Output, nset=N2\nU2, V2\n*End Step\n*Step, name=held\n*Dynamic, Explicit\n, 0.05\n*Bolt Load, name=NEST, elset=NEST, fix\n*End Step\n"
+        )
+    };
+    let d = deck(&format!(
+        "*Bolt Load, name=NEST, elset=NEST\n{:e}\n",
+        -m * g
+    ));
+    let dir = out_dir("bolt_compressive_nest");
+    let out = run_deck(&d, &dir, "nest", 1);
+    assert!(out.aborted.is_none(), "{:?}", out.aborted);
+    let h = Table::read(&dir.join("history.csv"));
+    let (t, s11, u2, v2) = (
+        h.time(),
+        h.column("S11:E1"),
+        h.column("U2:N2"),
+        h.column("V2:N2"),
+    );
+    let fix = t.iter().position(|&x| x >= 0.05 - 1e-12).unwrap();
+    let v_lag = -0.5 * g * t[1];
+    for i in 1..=fix {
+        // The pretension carries the weight exactly (1e-9: the force's round-off) ...
+        assert!(
+            (s11[i] + m * g).abs() < 1e-9 * m * g,
+            "t {}: S11 {}",
+            t[i],
+            s11[i]
+        );
+        // ... so the mass keeps the lag's velocity (no acceleration).
+        assert!(
+            (v2[i] - v_lag).abs() < 1e-9 * v_lag.abs(),
+            "t {}: V2 {} vs {v_lag}",
+            t[i],
+            v2[i]
+        );
+    }
+    // Held: elastic about the length reached (1e-6 M g: k x round-off of u).
+    for i in fix + 1..t.len() {
+        let elastic = -m * g + k * (u2[i] - u2[fix]);
+        assert!(
+            (s11[i] - elastic).abs() < 1e-6 * m * g,
+            "t {}: S11 {} vs {elastic}",
+            t[i],
+            s11[i]
+        );
+    }
+    // It does hold: the mass oscillates about the held length by v_lag / omega.
+    let amp = v_lag.abs() / (k / m).sqrt();
+    let swing = u2[fix..]
+        .iter()
+        .map(|u| (u - u2[fix]).abs())
+        .fold(0.0, f64::max);
+    assert!(swing < 2.5 * amp, "swing {swing:e} vs v / omega {amp:e}");
+    // A beam bolt in compression: refused at the force's line.
+    let beam = "*Node\n1, 0, 0, 0\n2, 0, 1, 0\n*Element, type=B31, elset=BOLT\n1, 1, 2\n*Beam Section, elset=BOLT, material=STEEL, section=CIRC\n0.012\n1., 0., 0.\n*Material, name=STEEL\n*Density\n7850.\n*Elastic\n2.1e11, 0.3\n*Step\n*Dynamic, Explicit\n, 1e-3\n*Bolt Load, name=B, elset=BOLT\n-1e5\n*End Step\n";
+    let path = dir.join("beam.inp");
+    std::fs::write(&path, beam).unwrap();
+    let e = railfe::deck::read(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("beam.inp:18") && e.contains("for sets of SPRINGA elements only"),
+        "{e}"
+    );
+}

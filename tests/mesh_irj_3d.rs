@@ -55,12 +55,12 @@ fn ci() -> Irj3dParams {
     Irj3dParams::from_toml(&text, "inputs/irj_3d_ci.toml").unwrap()
 }
 
-/// A short track for the C80: 16.2 m, the joint midway between the sleepers at 7.8 and 8.4 m,
+/// A short track for the C80: 16.2 m, the joint midway between the sleepers at 7.5 and 8.1 m,
 /// the last axle starting 1 m from the track start (the wagon's axles span 10.04 m).
 fn c80_short() -> Irj3dParams {
     let mut p = ci();
     p.track.length = 16.2;
-    p.irj.z = 8.1;
+    p.irj.z = 7.8;
     p.vehicle.model = VehicleModel::C80;
     p.run.start_last_axle_z = 1.0;
     p.run.travel = 1.0;
@@ -463,6 +463,34 @@ fn bar_interface_switches_between_tie_and_contact() {
     assert!(deck.contains("*Contact Pair, interaction=BAR-RAIL"));
 }
 
+/// `irj.rails = "none"`: the plain track a joint is compared with. No end-post, bars,
+/// bolts, bar ties or joint irregularity; both rails are continuous through the fine zone
+/// (one station at the absent joint, no 3 mm slices), with the same element count per
+/// rail as the continuous rail of the CI case; the model prepares.
+#[test]
+fn a_plain_track_has_no_joint() {
+    let mut p = ci();
+    p.irj.rails = IrjRails::None;
+    let m = read(&p);
+    for s in ["ENDPOST", "BARS", "BOLTS", "BAR-IN", "BAR-OUT"] {
+        assert!(
+            m.elsets.get(s).is_none_or(|e| e.members.is_empty()),
+            "{s} in a plain track"
+        );
+    }
+    assert!(m.ties.iter().all(|t| !t.name.contains("BAR")));
+    assert!(m.irregularities.is_empty());
+    let joint = read(&ci());
+    let rail = |m: &Model, pre: &str| {
+        set(m, &format!("{pre}-RAIL-LEFT"), false).len()
+            + set(m, &format!("{pre}-RAIL-RIGHT"), false).len()
+    };
+    // The CI case's right rail (x < 0, prefix R) carries no IRJ.
+    assert_eq!(rail(&m, "R"), rail(&joint, "R"));
+    assert_eq!(rail(&m, "L"), rail(&joint, "R"));
+    railfe::engine::prepare(&m).unwrap();
+}
+
 /// Each rail seat's springs and dashpots add up to diag(kh, kv, kl) and diag(ch, cv, cl) in
 /// (x, y, z): sum over the seat of k n n^T (a SPRINGA's stiffness along its unit axis n).
 #[test]
@@ -577,6 +605,28 @@ fn every_vehicle_body_starts_in_equilibrium() {
                     let mut force = [0.0; 3];
                     force[(c.dof - 1) as usize] = c.magnitude;
                     add(m.nodes[n].x, force);
+                }
+            }
+            // Preloaded springs (the C80's secondary nests): a SPRINGA from a to b with
+            // axial force T (tension positive) pulls b towards a and a towards b.
+            for bolt in &settle.bolt_loads {
+                let Some(t) = bolt.force else { continue };
+                for &e in &bolt.elements {
+                    let el = &m.elements[e];
+                    if el.etype != ElementType::SPRINGA {
+                        continue;
+                    }
+                    let (a, bn) = (el.nodes[0], el.nodes[1]);
+                    let (xa, xb) = (m.nodes[a].x, m.nodes[bn].x);
+                    let d = [xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]];
+                    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    let n = d.map(|c| c / l);
+                    if nodes.contains(&a) {
+                        add(xa, n.map(|c| t * c));
+                    }
+                    if nodes.contains(&bn) {
+                        add(xb, n.map(|c| -t * c));
+                    }
                 }
             }
             // Wheels: the tread's lowest node stands WHEEL_LIFT above the crown's centre-line
@@ -714,7 +764,10 @@ struct History {
 
 impl History {
     fn read(dir: &Path) -> History {
-        let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+        History::read_file(&dir.join("history.csv"))
+    }
+    fn read_file(path: &Path) -> History {
+        let text = std::fs::read_to_string(path).unwrap();
         let mut lines = text.lines();
         let header = lines
             .next()
@@ -1153,4 +1206,281 @@ fn ci_crossing() {
             "{at}: {joint} vs {plain}"
         );
     }
+}
+
+/// The C80 wagon standing on the short track (`c80_short`: 16.2 m, four wheelsets, the
+/// joint midway between two sleepers), settle (40 ms) and launch: every wheel load, the
+/// primary boxes' and the secondary nests' static deflections, the car body at rest, the
+/// bolts.
+///
+/// The launch is shortened to 10 ms (the test needs the car body free on its held nests
+/// for a while, not a gentle start); every body's dof 3 follows the same prescribed
+/// velocity, so the launch itself loads no suspension.
+/// `cargo test --release --test mesh_irj_3d -- --ignored c80 --nocapture`.
+#[test]
+#[ignore]
+fn c80_static_equilibrium_and_suspension_deflections() {
+    let mut p = c80_short();
+    p.run.launch_time = 0.01;
+    // The default model's settle length: with the CI deck's 25 ms the four wheelsets'
+    // loads were still creeping in (up 0.7 kN over its last 2.5 ms, at -0.5 to -1.3 %).
+    p.run.settle_time = 0.04;
+    let (dir, summary, m) = run_generated(&p, "irj3d_c80_static", 2);
+    let h = History::read(&dir);
+    let v = &p.vehicle;
+    let t_settle = p.run.settle_time;
+    let t_launch = t_settle + p.run.launch_time;
+    // Static values: means over the step's last millisecond. The rails ring at 1.7-2 kHz
+    // (+-1 kN in a wheel load at 0.1 ms samples, the settle's alpha damps a mode at
+    // alpha / 2 whatever its frequency, and the rail head's local modes are the last to
+    // go); a whole number of those periods within 1 ms averages them out to a few %.
+    let mean_before = |col: &str, t: f64| {
+        let time = h.col("time");
+        let c = h.col(col);
+        let idx: Vec<usize> = (0..time.len())
+            .filter(|&i| time[i] > t - 1e-3 - 1e-9 && time[i] <= t + 1e-9)
+            .collect();
+        idx.iter().map(|&i| c[i]).sum::<f64>() / idx.len() as f64
+    };
+    let mut c = Checks::default();
+    // Energy balance over the settle: ETOTAL against the work put in (gravity, the
+    // preloads and pretensions), 1 % (IRJ3D.md V14), not the summary's error, which the
+    // launch's 14 MJ of prescribed motion would dilute. Open (issue 10): the 3D wheel on
+    // the coarse rail cells (0.15 m) creates energy with the reference contact point
+    // (about 3 J/ms per wheelset at rest: xi* follows the wheel's lateral motion on a top
+    // the dent tilts), and all eight wheels of this case stand on the coarse zone.
+    let energy = History::read_file(&dir.join("energy.csv"));
+    let (etotal, allwk) = (energy.at("ETOTAL", t_settle), energy.at("ALLWK", t_settle));
+    c.check(
+        etotal.abs() < 0.01 * allwk,
+        format!(
+            "energy balance over the settle: ETOTAL {etotal:.1} J of ALLWK {allwk:.1} J ({:.2e}); summary {:.2e}",
+            etotal / allwk,
+            summary.max_energy_error
+        ),
+    );
+    // Every wheel carries the weight share P = M g / 8 = 121.3 kN (IRJ3D.md §1.3): 1 %
+    // (the issue).
+    let load = p.wheel_load();
+    let pairs = h.cols("CFN:WHEEL-RAIL-");
+    assert_eq!(pairs.len(), 8);
+    for pair in &pairs {
+        let f = mean_before(pair, t_settle);
+        c.check(
+            rel(f, load) < 0.01,
+            format!(
+                "wheel load {pair}: {:.2} kN vs P = {:.2} kN ({:+.2} %)",
+                f / 1e3,
+                load / 1e3,
+                100.0 * (f / load - 1.0)
+            ),
+        );
+    }
+    let g = v.gravity;
+    // Suspension deflections: a spring's compression is its compressive force over its
+    // stiffness. Closed forms: a secondary nest carries M_c g / 4 (45.8 mm at 4.89 MN/m),
+    // a primary box (M_c / 8 + M_t / 4) g (IRJ3D.md §1.3, the vehicle's statics); 2 % (the
+    // issue). The primary's S11 is its change from the preload its *Cloads carry (the
+    // generator's history doc), the secondary's its whole force (a pretensioned nest).
+    let groups = [
+        (
+            "SECONDARY-SPRINGS",
+            v.secondary_kv,
+            0.25 * v.car_body_mass * g,
+            0.0,
+        ),
+        (
+            "PRIMARY-SPRINGS",
+            v.primary_kv,
+            (0.125 * v.car_body_mass + 0.25 * v.bogie_mass) * g,
+            (0.125 * v.car_body_mass + 0.25 * v.bogie_mass) * g,
+        ),
+    ];
+    for (group, k, static_force, cload) in groups {
+        let closed = static_force / k;
+        let members = &m.elsets[group].members;
+        assert_eq!(
+            members.len(),
+            if group == "PRIMARY-SPRINGS" { 8 } else { 4 }
+        );
+        for &e in members {
+            let col = format!("S11:{}", m.element_name(e));
+            // The secondary also at the launch's end: the car body free on the held nests.
+            // Not the primary: the 10 ms launch (a peak acceleration of 1.875 V / T = 3100 m/s^2 on every
+            // body's dof 3) sets the wheelsets bouncing, +-10 % in the wheel loads.
+            let times: &[(&str, f64)] = if group == "SECONDARY-SPRINGS" {
+                &[("settle", t_settle), ("launch", t_launch)]
+            } else {
+                &[("settle", t_settle)]
+            };
+            for &(when, t) in times {
+                let compression = (cload - mean_before(&col, t)) / k;
+                c.check(
+                    rel(compression, closed) < 0.02,
+                    format!(
+                        "{group} {col} at the {when}'s end: deflection {:.3} mm vs {:.3} mm ({:+.2} %)",
+                        compression * 1e3,
+                        closed * 1e3,
+                        100.0 * (compression / closed - 1.0)
+                    ),
+                );
+            }
+        }
+    }
+    // The car body at rest in equilibrium on its nests through the settle and after it,
+    // free on the held nests: its vertical speed stays below what 1 % of a nest's force
+    // (k_2 x 0.46 mm) would give it in a quarter of its 2.3 Hz period, 0.46 mm x omega =
+    // 6.7 mm/s.
+    let car = m
+        .rigid_bodies
+        .iter()
+        .find(|rb| {
+            rb.nodes
+                .iter()
+                .any(|n| m.nsets["CAR-BODY-SPRING-ENDS"].members.contains(n))
+        })
+        .expect("the car body's rigid body")
+        .ref_node;
+    let v2 = h.col(&format!("V2:{}", m.node_name(car)));
+    let vmax = v2.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    c.check(
+        vmax < 6.7e-3,
+        format!("car body's largest vertical speed {:.3} mm/s", vmax * 1e3),
+    );
+    let preload = p.bolt_preload();
+    for b in h.cols("SF1:") {
+        let f = h.at(&b, t_settle);
+        c.check(
+            rel(f, preload) < 0.01,
+            format!("bolt {b}: {f:.1} N vs {preload:.1} N"),
+        );
+    }
+    c.done();
+}
+
+/// Smooth rolling on the generated rail: a plain track (`irj.rails = "none"`) with the
+/// default 8 mm fine zone, one wheelset at 60 km/h over the fine zone, the contact force's
+/// component at the element-passing frequency V / h over 32 cells after the launch (the
+/// issue: below 2 % of the static load).
+///
+/// The settle is cut to 15 ms (the load is in to 2.4 %: 1 - (1 + w t) exp(-w t) at w =
+/// 374 rad/s, inputs/irj_3d_ci.toml), which moves the force's mean, not its 2 kHz
+/// content; the window starts 20 mm after the launch, whose end rings the rail head at
+/// 1.7-1.8 kHz (five Hann bins below V / h: leakage below 1e-3 of that ringing).
+///
+/// FAILS today (issue 10 open): measured 2026-12-25 (AMD EPYC, 2 threads, another run
+/// on the cores; 107 270 elements, 113 432 increments, 2234 s), both wheels 2.51 % of P
+/// in a sharp line at 2100 Hz = V / 7.94 mm (the window's stations are 7.94 mm, one 6.25
+/// mm next to a rail-seat edge), 0.03 % at 2 V / h, everything else in 0.5-5 kHz below
+/// 0.9 %. The block of `tests/wheel_rail_3d.rs` (8 mm, the same kernel) stays below 2 %:
+/// on the generated rail V / h lies just above the wheel's mode on the rail head's local
+/// mass (1.7-1.8 kHz), which amplifies the passing ripple.
+/// `cargo test --release --test mesh_irj_3d -- --ignored smooth_rolling --nocapture`.
+#[test]
+#[ignore]
+fn smooth_rolling_on_the_generated_8_mm_rail() {
+    let mut p = ci();
+    p.irj.rails = IrjRails::None;
+    p.mesh.fine_size = 0.008;
+    p.irregularity.depth = 0.0;
+    let u = &mut p.run;
+    // The fine zone is 3.6-4.8 m; the launch's smooth step covers V T / 2 = 0.167 m.
+    u.start_last_axle_z = 3.65;
+    u.settle_time = 0.015;
+    u.history_interval = 2e-5;
+    let cells = 32.0;
+    let h_fine = p.mesh.fine_size;
+    let z_launch = p.run.start_last_axle_z + 0.5 * p.run.speed * p.run.launch_time;
+    let (z_a, z_b) = (z_launch + 0.02, z_launch + 0.02 + cells * h_fine);
+    p.run.travel = z_b - z_launch + 0.01;
+    assert!(z_b < p.irj.z + p.mesh.fine_half_length - 0.1);
+    let (dir, summary, m) = run_generated(&p, "irj3d_rolling_8mm", 3);
+    let h = History::read(&dir);
+    let u = &p.run;
+    let t_run = u.settle_time + u.launch_time;
+    let (t_a, t_b) = (
+        t_run + (z_a - z_launch) / u.speed,
+        t_run + (z_b - z_launch) / u.speed,
+    );
+    // The rail's stations under the window (those of the right rail's nodes): their spacing
+    // is h = 8 mm, shortened where a key station (a rail-seat edge, a bolt position of the
+    // absent joint) ends an interval, so the passing line lies between V / h_max and
+    // V / h_min: the largest amplitude over that band is the ripple.
+    let mut zs: Vec<f64> = ["R-RAIL-LEFT", "R-RAIL-RIGHT"]
+        .iter()
+        .flat_map(|s| set(&m, s, false))
+        .flat_map(|e| m.elements[e].nodes.clone())
+        .map(|n| m.nodes[n].x[2])
+        .filter(|&z| z >= z_a - 1e-9 && z <= z_b + 1e-9)
+        .collect();
+    zs.sort_by(f64::total_cmp);
+    zs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let gaps: Vec<f64> = zs.windows(2).map(|w| w[1] - w[0]).collect();
+    let (h_min, h_max) = gaps
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &g| (a.min(g), b.max(g)));
+    println!(
+        "window {z_a:.3}-{z_b:.3} m ({t_a:.4}-{t_b:.4} s): {} stations, spacing {:.3}-{:.3} mm",
+        zs.len(),
+        h_min * 1e3,
+        h_max * 1e3
+    );
+    assert!(h_max <= h_fine + 1e-9 && h_min > 0.5 * h_fine);
+    let time = h.col("time");
+    let load = p.wheel_load();
+    for pair in ["WHEEL-RAIL-1", "WHEEL-RAIL-2"] {
+        let f = h.col(&format!("CFN:{pair}"));
+        let (f_lo, f_hi) = (u.speed / h_max, u.speed / h_min);
+        let n = 40;
+        let amp = |scale: f64| {
+            (0..=n)
+                .map(|i| {
+                    let fr = scale * (f_lo + (f_hi - f_lo) * i as f64 / n as f64);
+                    amplitude_at(&time, &f, fr, t_a, t_b)
+                })
+                .fold(0.0, f64::max)
+                / load
+        };
+        let (first, second) = (amp(1.0), amp(2.0));
+        let idx: Vec<usize> = (0..time.len())
+            .filter(|&i| time[i] >= t_a && time[i] < t_b)
+            .collect();
+        let mean = idx.iter().map(|&i| f[i]).sum::<f64>() / idx.len() as f64;
+        let (lo, hi) = idx
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &i| {
+                (a.min(f[i]), b.max(f[i]))
+            });
+        println!(
+            "{pair}: mean {:.2} kN, range {:.2}-{:.2} kN; ripple at V/h ({f_lo:.0}-{f_hi:.0} Hz) {:.3} % of P, at 2V/h {:.3} %",
+            mean / 1e3,
+            lo / 1e3,
+            hi / 1e3,
+            100.0 * first,
+            100.0 * second
+        );
+        assert!(first < 0.02, "{pair}: {first}");
+    }
+    println!(
+        "{} elements, {} increments, {:.1} s, {:.1} ns per element-increment",
+        summary.elements, summary.increments, summary.wall_time_s, summary.ns_per_element_increment
+    );
+}
+
+/// Amplitude of the component of y(t) at frequency f over the samples in [a, b] (Hann
+/// window: a transient at another frequency leaks little; exact for a sinusoid with a
+/// whole number of periods in the window).
+fn amplitude_at(t: &[f64], y: &[f64], f: f64, a: f64, b: f64) -> f64 {
+    let idx: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= a && t[i] < b).collect();
+    let n = idx.len() as f64;
+    let mean = idx.iter().map(|&i| y[i]).sum::<f64>() / n;
+    let (mut re, mut im, mut wsum) = (0.0, 0.0, 0.0);
+    for (k, &i) in idx.iter().enumerate() {
+        let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n).cos();
+        let phase = 2.0 * std::f64::consts::PI * f * t[i];
+        re += w * (y[i] - mean) * phase.cos();
+        im += w * (y[i] - mean) * phase.sin();
+        wsum += w;
+    }
+    2.0 * (re * re + im * im).sqrt() / wsum
 }

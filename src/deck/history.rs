@@ -1280,8 +1280,8 @@ pub const CONTACT_FIELD_VARIABLES: &[&str] = &["CFORCE"];
 const BOLT_ELEMENTS: [ElementType; 3] = [ElementType::B21, ElementType::B31, ElementType::SPRINGA];
 
 impl Reader {
-    /// railfe `*Bolt Load, name=, elset=[, amplitude=]`: the force (N) on the data line,
-    /// or `fix`.
+    /// railfe `*Bolt Load, name=, elset=[, amplitude=]`: the force (N, tension positive;
+    /// negative only for SPRINGA sets: a preloaded spring) on the data line, or `fix`.
     pub(super) fn bolt_load(&mut self, b: &Block) -> Result<(), DeckError> {
         b.check_params()?;
         let amplitude = self.amplitude_ref(b)?;
@@ -1314,10 +1314,17 @@ impl Reader {
             b.at_most_lines(1)?;
             b.at_most_fields(d, 1)?;
             let f = b.real(d, 0, "bolt force")?;
-            if f <= 0.0 {
+            // A compressive pretension is a preloaded spring (a suspension nest carrying
+            // its static load); a beam bolt is tightened in tension.
+            let springs = elements.iter().all(|&e| {
+                self.model.elements.get(e).map(|el| el.etype) == Some(ElementType::SPRINGA)
+            });
+            if f == 0.0 || (f < 0.0 && !springs) {
                 return Err(b.error_at(
                     d,
-                    format!("bolt force must be positive (tension), read {f}"),
+                    format!(
+                        "bolt force must be positive (tension), read {f}; a compressive pretension (negative) is for sets of SPRINGA elements only"
+                    ),
                 ));
             }
             Some(f)

@@ -106,21 +106,26 @@
 //! Initial state and steps. A free-fall settle of the wagon takes seconds (the car body's
 //! bounce on its secondary suspension is 1.5-2.3 Hz, IRJ3D.md §5 item 4), so the vehicle's
 //! suspensions start with their static forces in closed form:
-//! - each suspension spring starts at its length with its static preload as a pair of
+//! - each primary spring starts at its length with its static preload as a pair of
 //!   equal and opposite `*Cload`s on its end nodes (a preloaded linear spring F = F0 +
-//!   k (l - l0)): M_c g / 4 per secondary nest, (M_c / 8 + M_t / 4) g per axle box; with
-//!   `vehicle = "wheelset"` the car body's and bogie's share (M_c / 4 + M_t / 2) g is a
-//!   constant `*Cload` on the axle (a sprung mass on an infinitely soft suspension). With
-//!   the static wheel load P = M g / 8 = 121.3 kN on every wheel each body is in
-//!   equilibrium (tested to 1e-9).
+//!   k (l - l0)): (M_c / 8 + M_t / 4) g per axle box; each secondary nest is pretensioned
+//!   in compression to M_c g / 4 by a `*Bolt Load` through the settle and held at the
+//!   length reached from the launch on (the same preloaded linear spring about the
+//!   settled state); with `vehicle = "wheelset"` the car body's and bogie's share
+//!   (M_c / 4 + M_t / 2) g is a constant `*Cload` on the axle (a sprung mass on an
+//!   infinitely soft suspension). With the static wheel load P = M g / 8 = 121.3 kN on
+//!   every wheel each body is in equilibrium (tested to 1e-9).
 //! - every wheel starts `WHEEL_LIFT` (1 um) above the undeformed crown (the reader refuses
 //!   an initial overclosure), so its contact force is zero at t = 0, and the settle lowers
 //!   the vehicle by the Hertz approach delta_H = (P / C_H)^(2/3) = 104.5 um plus the
 //!   track's deflection (the beam-on-elastic-foundation bracket of IRJ3D.md V5:
-//!   0.62-0.71 mm). With the wheelset this costs nothing (its load is a constant force); the
-//!   C80's car body follows its bogies on the soft secondary with a lag of up to
-//!   delta_H + w0, which changes a nest's force by k_2 (delta_H + w0) = 3.7 kN (1.6 % of its
-//!   static load) and leaves a 2.3 Hz oscillation of that size.
+//!   0.62-0.71 mm). With the wheelset this costs nothing (its load is a constant force);
+//!   the bogies follow on their stiff primary boxes (81 Hz) within the settle, while the
+//!   C80's car body on its soft nests (2.3 Hz) could not (under the settle's damping it
+//!   creeps with a time constant of seconds): an elastic nest would lose k_2 (delta_H +
+//!   w0) = 3.7-4.4 kN (1.6-2 % of its static load) by the settle's end. The pretensioned
+//!   nest holds its force while the bogie sinks, so the car body stays at rest in
+//!   equilibrium (vehicle.rs).
 //! - Step 1 `settle` (`settle_time`, 0.04 s): gravity (`*Dload GRAV`), the preloads, the
 //!   bolt ramp (`bolt_ramp`, 10 ms), the vehicle held at rest in z and spin, and
 //!   `*Global Damping, alpha=` 2 omega_1, critical for the slowest track mode that must

@@ -269,6 +269,13 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
             amplitude: Some("BOLT-RAMP".into()),
             origin: Origin::default(),
         })
+        .chain(vehicle.preloads.iter().map(|(set, force)| BoltLoad {
+            name: set.clone(),
+            elements: b.model().elsets[set].members.clone(),
+            force: Some(*force),
+            amplitude: None,
+            origin: Origin::default(),
+        }))
         .collect();
     settle.field_outputs = vec![FieldOutput {
         interval: OutputInterval::TimeInterval(u.field_interval),
@@ -293,7 +300,8 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
         bc.push(one_node_boundary(n, 4, omega, Velocity, Some("LAUNCH")));
     }
     launch.boundaries = bc;
-    // Tightened: the bolts keep the length reached and are elastic from here on.
+    // Tightened: the bolts (and preloaded suspension springs) keep the length reached and
+    // are elastic from here on.
     for bl in &mut launch.bolt_loads {
         bl.force = None;
         bl.amplitude = None;
@@ -312,8 +320,8 @@ pub(super) fn steps(b: &mut ModelBuilder, p: &Irj3dParams, vehicle: &Vehicle, bo
 }
 
 /// The history: wheel-rail forces, rail foot U2 at +-50 and +-300 mm from the end-post,
-/// sleeper U2 under the joint, the vehicle's U2, bolt forces, peak von Mises of the joint's
-/// parts, energies.
+/// sleeper U2 under the joint, the vehicle's U2, bolt and suspension spring forces, peak
+/// von Mises of the joint's parts, energies.
 fn history(b: &mut ModelBuilder, p: &Irj3dParams, bolts: &[String]) -> HistoryOutput {
     let mut node = Vec::new();
     for pre in ["R", "L"] {
@@ -350,6 +358,14 @@ fn history(b: &mut ModelBuilder, p: &Irj3dParams, bolts: &[String]) -> HistoryOu
         element.push(b.element_output(Some("BOLT-MID"), &["SF1"], None));
         for set in ["BAR-IN", "BAR-OUT", "RAIL-NEAR-JOINT"] {
             element.push(b.element_output(Some(set), &["MISES"], Some(Reduce::Max)));
+        }
+    }
+    // The suspension springs' axial force (S11, tension positive): a secondary nest's is
+    // its whole force (pretensioned); a primary box's is its change from the static
+    // preload its *Cloads carry.
+    for set in ["PRIMARY-SPRINGS", "SECONDARY-SPRINGS"] {
+        if b.model().elsets.contains_key(set) {
+            element.push(b.element_output(Some(set), &["S11"], None));
         }
     }
     if b.model().elsets.contains_key("ENDPOST") {

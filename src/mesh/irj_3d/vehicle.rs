@@ -17,9 +17,12 @@ pub(super) struct Vehicle {
     pub wheelsets: Vec<usize>,
     /// Wheel surfaces in wheel order with the index of the rail they run on ([x < 0, x > 0]).
     pub wheels: Vec<(String, usize)>,
-    /// Static loads on dof 2: (node, force): spring preloads (equal and opposite pairs) or
-    /// the wheelset's axle load.
+    /// Static loads on dof 2: (node, force): primary spring preloads (equal and opposite
+    /// pairs) or the wheelset's axle load.
     pub loads: Vec<(usize, f64)>,
+    /// Springs pretensioned by a `*Bolt Load` in the settle, then held at the length they
+    /// reached: (element set, axial force, tension positive). The C80's secondary nests.
+    pub preloads: Vec<(String, f64)>,
 }
 
 /// Number of facets round a wheel so that the chord sagitta R (1 - cos(pi / n)) stays
@@ -103,6 +106,7 @@ pub(super) fn vehicle(b: &mut ModelBuilder, p: &Irj3dParams, lay: &Layout) -> Ve
         wheelsets: Vec::new(),
         wheels: Vec::new(),
         loads: Vec::new(),
+        preloads: Vec::new(),
     };
     let mut k = 0;
     let mut wheelset_refs = Vec::new();
@@ -139,6 +143,19 @@ pub(super) fn vehicle(b: &mut ModelBuilder, p: &Irj3dParams, lay: &Layout) -> Ve
 
 /// Car body, bogies, suspensions of the C80, with the preloads of the static equilibrium:
 /// each secondary nest carries M_c g / 4, each primary box (M_c / 8 + M_t / 4) g.
+///
+/// The primary preloads are equal and opposite `*Cload`s on the box's ends, the
+/// secondary ones a compressive pretension of the nest (a `*Bolt Load` on its SPRINGA,
+/// held at the length reached from the launch on). Why the two differ: in the settle the
+/// track sinks by about 1 mm under the wheels, and the bodies must follow it. A bogie on
+/// its primary boxes (2 x 160 MN/m, 1.24 t: 81 Hz) does, within the settle; the car body
+/// on its nests (4 x 4.89 MN/m, 91.4 t: 2.3 Hz) cannot: under the settle's
+/// mass-proportional damping (alpha ~ 750 1/s, set for the track's modes) it creeps with
+/// the time constant alpha / omega^2 ~ 3.5 s, so an elastic nest would lose k x 1 mm =
+/// 4.4 kN of its 224 kN (2 %, and 1.8 % of every wheel load) by the settle's end. A nest
+/// that holds its force while the bogie sinks leaves the car body in equilibrium at
+/// rest; held at that length from the launch on, it is the elastic nest about the
+/// static state.
 fn c80(
     b: &mut ModelBuilder,
     p: &Irj3dParams,
@@ -184,8 +201,6 @@ fn c80(
             car_nodes.extend([upper, lat, lon]);
             vertical_s.push([lower, upper]);
             horizontal_s.extend([[lower, lat], [lower, lon]]);
-            out.loads.push((upper, f_secondary));
-            out.loads.push((lower, -f_secondary));
         }
         // Primary boxes of this bogie's two wheelsets.
         for (_, ws, _, z_a) in wheelsets
@@ -253,6 +268,8 @@ fn c80(
         b.elset("SUSPENSION", els);
         b.property(set, prop);
     }
+    out.preloads
+        .push(("SECONDARY-SPRINGS".to_string(), -f_secondary));
     for (set, pairs, c) in [
         ("PRIMARY-DASHPOTS", &vertical_p, v.primary_cv),
         ("SECONDARY-DASHPOTS", &vertical_s, v.secondary_cv),
