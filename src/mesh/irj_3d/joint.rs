@@ -11,6 +11,14 @@ use crate::model::*;
 /// Elements per bolt beam.
 const BOLT_ELEMENTS: usize = 4;
 
+/// Position tolerance of the glued bars' *Tie (m). The bars' fishing faces are meshed
+/// apart from the rail's at the same target size, so the two polygons of a fishing line
+/// differ by their chords' offsets, up to about half a millimetre; ABAQUS's default
+/// tolerance (5 % of a master face's size) is smaller than that on the end-post's 3 mm
+/// faces, so the bar nodes over the end-post went untied. 1 mm ties them and nothing
+/// else: the nearest other rail surface, the web, is `bar_web_clearance` (8 mm) away.
+const BAR_TIE_TOLERANCE: f64 = 1e-3;
+
 /// Bars (BAR-IN gauge side, BAR-OUT field side), the rail-bar tie or contact, the bolts
 /// (B31 from outer face to outer face, each end coupled to the washer footprint). Returns
 /// the bolts' element sets in order.
@@ -193,7 +201,7 @@ pub(super) fn joints(
                     s,
                     m,
                     true,
-                    None,
+                    Some(BAR_TIE_TOLERANCE),
                 );
             }
         }
