@@ -115,7 +115,9 @@ enum ValidateCommand {
         /// Only the cases whose label contains this text (with the base case).
         #[arg(long)]
         only: Option<String>,
-        /// Reuse the runs already in DIR/runs and only rewrite the report.
+        /// Reuse the runs already in DIR/runs and only rewrite the report (the track
+        /// modes, seconds, are recomputed); with any run missing it stops, naming them,
+        /// and writes nothing.
         #[arg(long)]
         reuse: bool,
         #[arg(long, default_value_t = default_threads())]

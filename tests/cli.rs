@@ -379,3 +379,47 @@ fn a_rerun_removes_stale_frames_and_warnings_go_to_the_msg_file() {
         .unwrap()
         .ends_with("bar.msg"));
 }
+
+#[test]
+fn validate_reuse_without_its_runs_stops_and_leaves_the_report() {
+    // A report directory holding a report and only the base case's run: --reuse must
+    // name the runs it lacks and write nothing (no run, no report).
+    let dir = out_dir("cli_validate_reuse");
+    let committed =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/jointed-rail-2d/REPORT.md");
+    let before = std::fs::read(&committed).unwrap();
+    std::fs::write(dir.join("REPORT.md"), &before).unwrap();
+    let base = dir.join("runs/base");
+    std::fs::create_dir_all(&base).unwrap();
+    std::fs::write(base.join("summary.json"), "{}").unwrap();
+    std::fs::write(base.join("history.csv"), "time\n").unwrap();
+    let (code, stdout, stderr) = railfe(&[
+        "validate",
+        "jointed-rail-2d",
+        "--dir",
+        dir.to_str().unwrap(),
+        "--reuse",
+        "--threads",
+        "1",
+    ]);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(stderr.contains("validate --reuse"), "{stderr}");
+    for missing in [
+        "speed-60kmh",
+        "pad-50MNm",
+        "supported",
+        "step-joint",
+        "step-continuous",
+    ] {
+        assert!(stderr.contains(missing), "{missing} not named: {stderr}");
+    }
+    assert!(
+        !stderr.contains("(base,"),
+        "the base run is there: {stderr}"
+    );
+    assert!(stderr.contains("the report was not written"), "{stderr}");
+    assert!(!stderr.contains("case 1/"), "a case was started: {stderr}");
+    assert_eq!(std::fs::read(dir.join("REPORT.md")).unwrap(), before);
+    assert_eq!(std::fs::read(&committed).unwrap(), before);
+    assert!(!dir.join("runs/speed-60kmh").exists());
+}

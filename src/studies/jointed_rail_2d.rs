@@ -233,6 +233,24 @@ pub fn run(opts: &ValidateOptions) -> Result<PathBuf, Error> {
                 .is_none_or(|o| c.label.contains(o.as_str()) || c.label == "base")
         })
         .collect();
+    let step_labels = ["step-joint", "step-continuous"];
+    if opts.reuse {
+        // --reuse promises to rewrite the report from runs already made: with any of them
+        // missing it would either run them unasked or write a report without them.
+        let labels = selected.iter().map(|c| c.label.as_str()).chain(step_labels);
+        let missing = missing_runs(&runs, labels);
+        if !missing.is_empty() {
+            return Err(Error::io(
+                "validate --reuse",
+                std::io::Error::other(format!(
+                    "{} of the runs the report needs are not in {} ({}): run without --reuse to make them; the report was not written",
+                    missing.len(),
+                    runs.display(),
+                    missing.join(", ")
+                )),
+            ));
+        }
+    }
     for (i, case) in selected.iter().enumerate() {
         eprintln!(
             "railfe validate: case {}/{}: {}",
@@ -244,12 +262,24 @@ pub fn run(opts: &ValidateOptions) -> Result<PathBuf, Error> {
     }
     eprintln!("railfe validate: step loads on the standing wheel (Jenkins' track parameters)");
     let mut steps = Vec::new();
-    for (label, x) in [("step-joint", 0.0), ("step-continuous", 4.0)] {
+    for (label, x) in step_labels.into_iter().zip([0.0, 4.0]) {
         steps.push((label, step_load(label, x, &decks, &runs, opts)?));
     }
     eprintln!("railfe validate: the track's first {MODES} modes");
     let modes = track_modes(&decks, &runs, opts.threads)?; // seconds: always rerun
     write_report(&opts.dir, &results, &steps, &modes)
+}
+
+/// The runs among `labels` that `runs` does not hold complete (`<label>/summary.json` and
+/// `<label>/history.csv`, what the report reads of each), as `<label>` names.
+fn missing_runs<'a>(runs: &Path, labels: impl Iterator<Item = &'a str>) -> Vec<String> {
+    labels
+        .filter(|label| {
+            let dir = runs.join(label);
+            !(dir.join("summary.json").is_file() && dir.join("history.csv").is_file())
+        })
+        .map(str::to_string)
+        .collect()
 }
 
 /// Number of track modes extracted (issue 5: the first 100).
