@@ -48,6 +48,11 @@ enum Command {
         /// estimate instead of refusing it.
         #[arg(long)]
         allow_unstable_increment: bool,
+        /// Draw the beams (B21, B31) with their sections beside every frame, as
+        /// ABAQUS/Viewer's "render beam profiles": <job>_profiles.pvd, solids at the
+        /// sections' offsets, turned with the nodes (open it beside <job>.pvd).
+        #[arg(long)]
+        beam_profiles: bool,
     },
     /// Read and prepare a deck without running it: model size, mass, stable increment, warnings.
     Check {
@@ -189,6 +194,7 @@ fn main() -> ExitCode {
         safety_factor: 0.9,
         restart: false,
         allow_unstable_increment: false,
+        beam_profiles: false,
     });
     match command {
         Command::Run {
@@ -199,6 +205,7 @@ fn main() -> ExitCode {
             safety_factor,
             restart,
             allow_unstable_increment,
+            beam_profiles,
         } => {
             let deck = deck.unwrap_or_else(|| PathBuf::from(DEFAULT_DECK));
             install_signal_handlers();
@@ -208,6 +215,7 @@ fn main() -> ExitCode {
                 safety_factor,
                 restart,
                 allow_unstable_increment,
+                beam_profiles,
             };
             run(&deck, out, flags)
         }
@@ -366,6 +374,7 @@ struct RunFlags {
     safety_factor: f64,
     restart: bool,
     allow_unstable_increment: bool,
+    beam_profiles: bool,
 }
 
 fn run(deck_path: &Path, out: Option<PathBuf>, flags: RunFlags) -> ExitCode {
@@ -375,6 +384,7 @@ fn run(deck_path: &Path, out: Option<PathBuf>, flags: RunFlags) -> ExitCode {
         safety_factor,
         restart,
         allow_unstable_increment,
+        beam_profiles,
     } = flags;
     let model = match deck::read(deck_path) {
         Ok(m) => m,
@@ -392,6 +402,7 @@ fn run(deck_path: &Path, out: Option<PathBuf>, flags: RunFlags) -> ExitCode {
         quiet,
         safety_factor,
         allow_unstable_increment,
+        beam_profiles,
     };
     let outcome = if restart {
         solver::restart(model, &opts, solver::RunControl::default())

@@ -25,6 +25,8 @@ use crate::output::envelope::Envelope;
 use crate::output::lock::OutputLock;
 use crate::output::messages::Messages;
 use crate::output::observers::{FrameObserver, HistoryObserver, Observer, View};
+use crate::output::peaks::PeakFrames;
+use crate::output::requests::FieldSelection;
 use crate::output::requests::{self, Schedule};
 use crate::output::status::Progress;
 use crate::output::summary::{Files, StepSummary, Summary};
@@ -78,6 +80,9 @@ pub struct RunOptions {
     /// Run a fixed increment (direct user control) above the stable estimate instead of
     /// refusing it.
     pub allow_unstable_increment: bool,
+    /// Draw the beams with their sections beside every frame (`<job>_profiles_NNNNN.vtu`,
+    /// `output::beam_profiles`).
+    pub beam_profiles: bool,
 }
 
 impl RunOptions {
@@ -89,6 +94,7 @@ impl RunOptions {
             quiet: false,
             safety_factor: 0.9,
             allow_unstable_increment: false,
+            beam_profiles: false,
         }
     }
 }
@@ -206,6 +212,9 @@ struct Runner<'a> {
     history: HistoryObserver,
     frames: FrameObserver,
     envelope: Envelope,
+    /// The frames at the peaks of the `reduce=MAX` history columns (None without such a
+    /// column or without field output).
+    peaks: Option<PeakFrames>,
     messages: Messages,
     progress: Option<Progress>,
     started: Instant,
@@ -255,11 +264,32 @@ impl<'a> Runner<'a> {
         }
         let mesh = FrameObserver::mesh(&engine, model);
         let mut frames = FrameObserver::create(dir, &opts.job, mesh.clone())?;
+        if opts.beam_profiles {
+            frames = frames.with_profiles(dir, &opts.job, &engine, model, &mesh)?;
+        }
+        let every_field = model
+            .steps
+            .iter()
+            .map(|s| requests::field_selection(s, engine.planar))
+            .try_fold(FieldSelection::default(), |u, s| {
+                s.map(|s| crate::output::frame_data::union(&u, &s))
+            })?;
+        let mut peaks = PeakFrames::create(
+            dir,
+            &opts.job,
+            &engine,
+            mesh.clone(),
+            &history_columns,
+            &every_field,
+        )?;
         let mut envelope = Envelope::create(dir, &opts.job, mesh)?;
         let history = match &marks {
             Some(m) => {
-                frames.resume(m.frames.clone())?;
+                frames.resume(&opts.job, m.frames.clone())?;
                 envelope.resume(&m.envelope)?;
+                if let Some(p) = peaks.as_mut() {
+                    p.resume(&m.history_stats)?;
+                }
                 HistoryObserver::resume(dir, history_columns, m)?
             }
             None => {
@@ -282,6 +312,7 @@ impl<'a> Runner<'a> {
             history,
             frames,
             envelope,
+            peaks,
             messages,
             progress: None,
             started: Instant::now(),
@@ -298,6 +329,7 @@ impl<'a> Runner<'a> {
         self.save_schedules(all);
         self.history.flush()?;
         self.frames.flush()?;
+        self.write_peaks()?;
         let (history_bytes, energy_bytes, history_stats) = self.history.marks();
         let marks = OutputMarks {
             history_bytes,
@@ -633,6 +665,9 @@ impl<'a> Runner<'a> {
                 };
                 if write_history {
                     self.history.observe(&view)?;
+                    if let Some(p) = self.peaks.as_mut() {
+                        p.sample(&view, self.history.row());
+                    }
                 }
                 if write_field {
                     self.frames.observe(&view)?;
@@ -651,6 +686,7 @@ impl<'a> Runner<'a> {
             if let Some(e) = self.check_stability(step, t0 + t, &snapshot, inc) {
                 self.history.flush()?;
                 self.envelope.finish_step(t0 + t)?;
+                self.write_peaks()?;
                 progress.finish(&format!("aborted: {e}"))?;
                 break StepEnd::Aborted(e);
             }
@@ -660,6 +696,7 @@ impl<'a> Runner<'a> {
                 // The energies at the step's end are final; the velocities are not (the
                 // next step starts from v^{n-1/2} with its own loads).
                 self.envelope.finish_step(t0 + t)?;
+                self.write_peaks()?;
                 break StepEnd::Done;
             }
             explicit::ramp_bolts(&self.engine, &mut self.state, &setup, t + dt, t0 + t + dt);
@@ -746,6 +783,14 @@ impl<'a> Runner<'a> {
         clock.step_start += clock.t;
         clock.t = 0.0;
         Ok(result)
+    }
+
+    /// Write the peak frames whose column reached a new peak since they were written.
+    fn write_peaks(&mut self) -> Result<(), Error> {
+        match self.peaks.as_mut() {
+            Some(p) => p.write(),
+            None => Ok(()),
+        }
     }
 
     fn save_schedules(&mut self, all: &[Schedule]) {
@@ -1022,6 +1067,15 @@ impl<'a> Runner<'a> {
                 pvd: (!self.frames.frames().is_empty())
                     .then(|| self.frames.pvd_path().display().to_string()),
                 envelope_pvd: self.envelope.pvd_path().map(|p| p.display().to_string()),
+                peaks_pvd: self
+                    .peaks
+                    .as_ref()
+                    .and_then(|p| p.pvd_path())
+                    .map(|p| p.display().to_string()),
+                profiles_pvd: (!self.frames.frames().is_empty())
+                    .then(|| self.frames.profiles_pvd_path())
+                    .flatten()
+                    .map(|p| p.display().to_string()),
                 restart: self.restart_point.as_ref().map(|p| p.display().to_string()),
                 history_csv: Some(self.history.history_path().display().to_string()),
                 energy_csv: Some(self.history.energy_path().display().to_string()),
@@ -1061,15 +1115,26 @@ fn remove_stale_frames(dir: &Path, job: &str) -> Result<(), Error> {
     Ok(())
 }
 
-/// `<job>[_envelope|_mode]_<digits>.vtu` or `<job>[_envelope|_modes].pvd`.
+/// `<job>[_envelope|_mode|_profiles]_<digits>.vtu`, `<job>_peak_<column>.vtu` or
+/// `<job>[_envelope|_modes|_profiles|_peaks].pvd`.
 fn is_frame_of(name: &str, job: &str) -> bool {
     let Some(rest) = name.strip_prefix(job) else {
         return false;
     };
-    if [".pvd", "_envelope.pvd", "_modes.pvd"].contains(&rest) {
+    let pvds = [
+        ".pvd",
+        "_envelope.pvd",
+        "_modes.pvd",
+        "_profiles.pvd",
+        "_peaks.pvd",
+    ];
+    if pvds.contains(&rest) {
         return true;
     }
-    let rest = ["_envelope", "_mode"]
+    if rest.starts_with("_peak_") && rest.ends_with(".vtu") {
+        return true;
+    }
+    let rest = ["_envelope", "_mode", "_profiles"]
         .iter()
         .find_map(|s| rest.strip_prefix(s))
         .unwrap_or(rest);
@@ -1116,6 +1181,10 @@ mod stale_frame_tests {
             "job_envelope_00002.vtu",
             "job_modes.pvd",
             "job_mode_00001.vtu",
+            "job_profiles.pvd",
+            "job_profiles_00003.vtu",
+            "job_peaks.pvd",
+            "job_peak_MISES_max_JOINTBAR.vtu",
         ] {
             assert!(is_frame_of(name, "job"), "{name}");
         }

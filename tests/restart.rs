@@ -178,8 +178,18 @@ fn a_run_continued_from_its_restart_point_writes_byte_identical_files() {
         .replace(
             "*Step, name=hold\n*Dynamic, Explicit\n, 4e-4\n",
             "*Step, name=hold\n*Dynamic, Explicit\n, 4e-4\n*Restart, write, number interval=3\n",
+        )
+        // A MAX column (its peak frame) and the beam drawn with its section.
+        .replace(
+            "*Element Output, elset=BEAM\nMISES\n",
+            "*Element Output, elset=BEAM\nMISES\n*Element Output, elset=ALL, reduce=MAX\nMISES\n",
         );
     let read = || railfe::deck::reader::read_str(&text, "restart.inp").unwrap();
+    let options = |dir: &Path, threads: usize| {
+        let mut opts = options(dir, threads);
+        opts.beam_profiles = true;
+        opts
+    };
     for (threads, stop) in [(1, 37), (2, 85)] {
         let whole = out_dir(&format!("restart_file_whole_{threads}"));
         let full = run::run(read(), &options(&whole, threads)).unwrap();
@@ -205,6 +215,14 @@ fn a_run_continued_from_its_restart_point_writes_byte_identical_files() {
             "the same files"
         );
         assert!(a.iter().filter(|f| f.0.ends_with(".vtu")).count() >= 6);
+        for name in [
+            "restart_peaks.pvd",
+            "restart_peak_MISES_max_ALL.vtu",
+            "restart_profiles.pvd",
+            "restart_profiles_00000.vtu",
+        ] {
+            assert!(a.iter().any(|f| f.0 == name), "{name} written");
+        }
         for ((name, x), (_, y)) in a.iter().zip(&b) {
             assert!(
                 x == y,

@@ -3,13 +3,16 @@
 //! (temporary file + rename) so an aborted run keeps what was written; the CSV streams are
 //! the exception that proves the rule: they only ever grow by whole rows (see `history`).
 
+pub mod beam_profiles;
 pub mod envelope;
+pub mod frame_data;
 pub mod history;
 pub mod lock;
 pub mod messages;
 pub mod modes;
 pub mod observers;
 pub mod parts;
+pub mod peaks;
 pub mod requests;
 pub mod status;
 pub mod summary;

@@ -7,16 +7,17 @@
 //! The run decides when each is due (its output schedules) and calls
 //! [`Observer::observe`] with a [`View`] of the state at t_n.
 
+use super::beam_profiles::BeamProfiles;
+use super::frame_data::{fields, structure_nodes, FrameData};
 use super::history::{ColumnStats, CsvSeries};
 use super::parts::CellGroups;
-use super::requests::{self, Column, FieldSelection, NodeQuantity};
-use super::vtk::{Field, Mesh, VtkSeries};
+use super::requests::{self, Column, FieldSelection};
+use super::vtk::{Mesh, VtkSeries};
 use crate::energy::Energy;
 use crate::engine::Engine;
 use crate::error::Error;
 use crate::model::Model;
 use crate::state::State;
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The state at one output time, as observers see it.
@@ -102,6 +103,11 @@ impl HistoryObserver {
         )
     }
 
+    /// The values of the last row written (one per column).
+    pub fn row(&self) -> &[f64] {
+        &self.row
+    }
+
     pub fn stats(&self) -> &[ColumnStats] {
         self.history.stats()
     }
@@ -129,33 +135,18 @@ impl Observer for HistoryObserver {
     }
 }
 
-/// The VTK frames of a run and their collection.
+/// The VTK frames of a run and their collection, and beside them the beams drawn with
+/// their sections when asked for ([`BeamProfiles`]).
 pub struct FrameObserver {
     vtk: VtkSeries,
     /// What the current step's field output asks for.
     pub selection: FieldSelection,
+    /// The arrays of the frame being written (remade when the selection changes).
+    data: Option<FrameData>,
     /// The nodes of the deformable structure ([`structure_nodes`]), found at the first
     /// frame; None before it.
     structure: Option<Vec<bool>>,
-}
-
-/// The nodes of the deformable structure: those of a continuum or beam element that is not
-/// part of a rigid body (an element all of whose nodes move with one). The others (rigid
-/// wheels, point masses, the vehicle's suspension nodes) travel with the vehicle; a rigid
-/// link between two deformable parts (a bolt) leaves their nodes in the structure.
-fn structure_nodes(e: &Engine) -> Vec<bool> {
-    use crate::model::ElementType::{B21, B31, C3D8, C3D8R, CPS4R};
-    let mut on = vec![false; e.node_count()];
-    for (i, t) in e.mesh.element_type.iter().enumerate() {
-        let nodes = e.mesh.element_nodes(i);
-        let rigid = nodes.iter().all(|&n| e.rigid_of_node[n as usize].is_some());
-        if matches!(t, C3D8R | C3D8 | CPS4R | B21 | B31) && !rigid {
-            for &n in nodes {
-                on[n as usize] = true;
-            }
-        }
-    }
-    on
+    profiles: Option<BeamProfiles>,
 }
 
 impl FrameObserver {
@@ -171,16 +162,40 @@ impl FrameObserver {
         Ok(FrameObserver {
             vtk: VtkSeries::new(dir, job, mesh)?,
             selection: FieldSelection::default(),
+            data: None,
             structure: None,
+            profiles: None,
         })
+    }
+
+    /// Draw the beams of `model` with their sections beside every frame
+    /// (`<job>_profiles_NNNNN.vtu`); nothing when it has no beams.
+    pub fn with_profiles(
+        mut self,
+        dir: &Path,
+        job: &str,
+        engine: &Engine,
+        model: &Model,
+        mesh: &Mesh,
+    ) -> Result<Self, Error> {
+        self.profiles = BeamProfiles::create(dir, job, engine, model, mesh)?;
+        Ok(self)
     }
 
     pub fn pvd_path(&self) -> PathBuf {
         self.vtk.pvd_path()
     }
 
+    /// `<job>_profiles.pvd`, when the beams are drawn.
+    pub fn profiles_pvd_path(&self) -> Option<PathBuf> {
+        self.profiles.as_ref().map(|p| p.pvd_path())
+    }
+
     /// Continue numbering after a restart point's frames.
-    pub fn resume(&mut self, frames: Vec<(f64, String)>) -> Result<(), Error> {
+    pub fn resume(&mut self, job: &str, frames: Vec<(f64, String)>) -> Result<(), Error> {
+        if let Some(p) = self.profiles.as_mut() {
+            p.resume(job, &frames)?;
+        }
         self.vtk.resume(frames)
     }
 
@@ -191,92 +206,28 @@ impl FrameObserver {
 
 impl Observer for FrameObserver {
     fn observe(&mut self, v: &View) -> Result<(), Error> {
-        let (e, st) = (v.engine, &v.state.nodal);
-        let sel = &self.selection;
-        let flat = |v: &[[f64; 3]]| -> Vec<f64> { v.iter().flatten().copied().collect() };
-        let mut point_data: Vec<(&str, Vec<f64>)> = Vec::new();
-        for q in &sel.node {
-            let (name, data) = match q {
-                NodeQuantity::U => ("U", &st.u),
-                NodeQuantity::UR => ("UR", &st.ur),
-                NodeQuantity::V => ("V", &st.v_out),
-                NodeQuantity::VR => ("VR", &st.vr_out),
-                NodeQuantity::A => ("A", &st.a),
-                NodeQuantity::AR => ("AR", &st.ar),
-                NodeQuantity::RF => ("RF", &st.rf),
-                NodeQuantity::RM => ("RM", &st.rm),
-            };
-            point_data.push((name, flat(data)));
-            // U_DEFORMABLE: U of the structure only, 0 on what travels with the vehicle, so
-            // that colouring and warping show the track's millimetres, not the wheel's metres
-            // of travel; written when the model has such nodes.
-            if *q == NodeQuantity::U {
-                let structure = self.structure.get_or_insert_with(|| structure_nodes(e));
-                if structure.iter().any(|on| !on) {
-                    let u =
-                        st.u.iter()
-                            .zip(structure.iter())
-                            .flat_map(|(u, &on)| if on { *u } else { [0.0; 3] })
-                            .collect();
-                    point_data.push(("U_DEFORMABLE", u));
-                }
-            }
+        let motion = self.profiles.is_some();
+        let data = match &mut self.data {
+            Some(d) if d.selection == self.selection => d,
+            slot => slot.insert(FrameData::new(&self.selection, v.engine, motion)),
+        };
+        data.capture(v);
+        let structure = self
+            .structure
+            .get_or_insert_with(|| structure_nodes(v.engine));
+        let (points, cells) = data.arrays(structure);
+        self.vtk
+            .write_frame(v.time, &fields(&points), &fields(&cells))?;
+        if let Some(p) = self.profiles.as_mut() {
+            p.write_frame(&points, &cells, data, structure)?;
         }
-        let values: Vec<_> = (0..e.element_count())
-            .into_par_iter()
-            .map(|i| requests::element_values(e, v.state, i))
-            .collect();
-        if sel.cforce {
-            let mut c = vec![[0.0; 3]; e.node_count()];
-            crate::contact::coupling::nodal_forces(&v.state.contact, &mut c);
-            point_data.push(("CFORCE", flat(&c)));
-        }
-        let mut cell_data: Vec<(&str, usize, Vec<f64>)> = Vec::new();
-        if sel.stress {
-            cell_data.push(("S", 6, values.iter().flat_map(|v| v.stress).collect()));
-        }
-        if sel.mises {
-            cell_data.push(("MISES", 1, values.iter().map(|v| v.mises).collect()));
-        }
-        if sel.peeq {
-            cell_data.push(("PEEQ", 1, values.iter().map(|v| v.peeq).collect()));
-        }
-        // Strains as S: 6 components, engineering shears; LE is E (small strain).
-        let strain = || values.iter().flat_map(|v| v.strain).collect::<Vec<f64>>();
-        if sel.strain {
-            cell_data.push(("E", 6, strain()));
-        }
-        if sel.log_strain {
-            cell_data.push(("LE", 6, strain()));
-        }
-        if sel.plastic_strain {
-            cell_data.push((
-                "PE",
-                6,
-                values.iter().flat_map(|v| v.plastic_strain).collect(),
-            ));
-        }
-        let pf: Vec<Field> = point_data
-            .iter()
-            .map(|(n, d)| Field {
-                name: n,
-                components: 3,
-                data: d,
-            })
-            .collect();
-        let cf: Vec<Field> = cell_data
-            .iter()
-            .map(|(n, c, d)| Field {
-                name: n,
-                components: *c,
-                data: d,
-            })
-            .collect();
-        self.vtk.write_frame(v.time, &pf, &cf)?;
         Ok(())
     }
 
     fn flush(&mut self) -> Result<(), Error> {
+        if let Some(p) = self.profiles.as_mut() {
+            p.flush()?;
+        }
         self.vtk.flush()
     }
 }

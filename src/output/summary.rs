@@ -117,6 +117,12 @@ pub struct Files {
     /// `<job>_envelope.pvd`: one envelope frame per step that asked for it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_pvd: Option<String>,
+    /// `<job>_peaks.pvd`: the frames at the peaks of the `reduce=MAX` history columns.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peaks_pvd: Option<String>,
+    /// `<job>_profiles.pvd`: the beams drawn with their sections (`run --beam-profiles`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profiles_pvd: Option<String>,
     pub history_csv: Option<String>,
     pub energy_csv: Option<String>,
     pub sta: String,
@@ -379,6 +385,8 @@ mod tests {
             files: Files {
                 pvd: Some("out/joint.pvd".into()),
                 envelope_pvd: None,
+                peaks_pvd: None,
+                profiles_pvd: None,
                 history_csv: Some("out/history.csv".into()),
                 energy_csv: None,
                 sta: "out/joint.sta".into(),

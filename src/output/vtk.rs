@@ -46,6 +46,9 @@ pub enum CellKind {
     Hexahedron,
     /// VTK_QUAD (9), 4 nodes.
     Quad,
+    /// VTK_WEDGE (13), 6 nodes: triangle 0, 1, 2 (its right-hand normal pointing away from
+    /// the other) and triangle 3, 4, 5 (the rendered circular beam sections).
+    Wedge,
     /// VTK_LINE (3), 2 nodes.
     Line,
     /// VTK_VERTEX (1), 1 node.
@@ -57,6 +60,7 @@ impl CellKind {
         match self {
             CellKind::Hexahedron => 8,
             CellKind::Quad => 4,
+            CellKind::Wedge => 6,
             CellKind::Line => 2,
             CellKind::Vertex => 1,
         }
@@ -66,6 +70,7 @@ impl CellKind {
         match self {
             CellKind::Hexahedron => CellType::Hexahedron,
             CellKind::Quad => CellType::Quad,
+            CellKind::Wedge => CellType::Wedge,
             CellKind::Line => CellType::Line,
             CellKind::Vertex => CellType::Vertex,
         }
@@ -339,7 +344,41 @@ impl VtkSeries {
         cell_fields: &[Field],
     ) -> Result<PathBuf, Error> {
         let name = format!("{}_{:05}.vtu", self.job, self.frames.len());
-        let path = self.dir.join(&name);
+        let path = self.write_vtu(&name, time, point_fields, cell_fields)?;
+        self.frames.push((time, name));
+        if self.pvd_written.is_none_or(|t| t.elapsed() >= PVD_INTERVAL) {
+            self.write_pvd()?;
+        }
+        Ok(path)
+    }
+
+    /// Write the frame `<dir>/<file>` (a name of its own, not a number: a peak frame) for
+    /// the state at `time`, and list it in the `.pvd` at once; a file already listed is
+    /// replaced, with its new time.
+    pub fn write_named_frame(
+        &mut self,
+        file: &str,
+        time: f64,
+        point_fields: &[Field],
+        cell_fields: &[Field],
+    ) -> Result<PathBuf, Error> {
+        let path = self.write_vtu(file, time, point_fields, cell_fields)?;
+        match self.frames.iter_mut().find(|(_, f)| f == file) {
+            Some(entry) => entry.0 = time,
+            None => self.frames.push((time, file.to_string())),
+        }
+        self.write_pvd()?;
+        Ok(path)
+    }
+
+    fn write_vtu(
+        &self,
+        name: &str,
+        time: f64,
+        point_fields: &[Field],
+        cell_fields: &[Field],
+    ) -> Result<PathBuf, Error> {
+        let path = self.dir.join(name);
         let context = || format!("writing {}", path.display());
         if !time.is_finite() {
             return Err(Error::io(
@@ -429,10 +468,6 @@ impl VtkSeries {
                 w.write_all(self.field_data.as_bytes())?;
                 w.write_all(&text[at..])
             })?;
-        }
-        self.frames.push((time, name));
-        if self.pvd_written.is_none_or(|t| t.elapsed() >= PVD_INTERVAL) {
-            self.write_pvd()?;
         }
         Ok(path)
     }
