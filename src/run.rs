@@ -21,6 +21,7 @@ use crate::engine::{Engine, Workspace};
 use crate::error::{Error, RunError};
 use crate::model::RestartRequest;
 use crate::model::{Model, OutputInterval, Step};
+use crate::output::beam_profiles::ProfileMesh;
 use crate::output::envelope::Envelope;
 use crate::output::lock::OutputLock;
 use crate::output::messages::Messages;
@@ -281,6 +282,10 @@ impl<'a> Runner<'a> {
             mesh.clone(),
             &history_columns,
             &every_field,
+            opts.beam_profiles
+                .then(|| ProfileMesh::of(&engine, model, &mesh))
+                .transpose()
+                .map_err(|m| Error::io("drawing the beam profiles", std::io::Error::other(m)))?,
         )?;
         let mut envelope = Envelope::create(dir, &opts.job, mesh)?;
         let history = match &marks {
@@ -1127,6 +1132,7 @@ fn is_frame_of(name: &str, job: &str) -> bool {
         "_modes.pvd",
         "_profiles.pvd",
         "_peaks.pvd",
+        "_peaks_profiles.pvd",
     ];
     if pvds.contains(&rest) {
         return true;
@@ -1185,6 +1191,8 @@ mod stale_frame_tests {
             "job_profiles_00003.vtu",
             "job_peaks.pvd",
             "job_peak_MISES_max_JOINTBAR.vtu",
+            "job_peaks_profiles.pvd",
+            "job_peak_MISES_max_JOINTBAR_profiles.vtu",
         ] {
             assert!(is_frame_of(name, "job"), "{name}");
         }

@@ -220,6 +220,8 @@ fn a_run_continued_from_its_restart_point_writes_byte_identical_files() {
             "restart_peak_MISES_max_ALL.vtu",
             "restart_profiles.pvd",
             "restart_profiles_00000.vtu",
+            "restart_peaks_profiles.pvd",
+            "restart_peak_MISES_max_ALL_profiles.vtu",
         ] {
             assert!(a.iter().any(|f| f.0 == name), "{name} written");
         }

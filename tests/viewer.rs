@@ -562,6 +562,22 @@ fn beams_are_drawn_with_their_sections_and_each_max_column_has_its_peak_frame() 
     );
     assert_eq!(when, s.time_of_max, "the peak frame's time");
     assert!(in_frames <= peak);
+    // Its beams drawn with their sections: the bar's solids carry the same peak.
+    let solids = dump_frames(&dir.join("profiles_peaks_profiles.pvd"));
+    assert_eq!(solids.len(), peaks.len());
+    let solid = solids
+        .iter()
+        .find(|f| f["file"] == "profiles_peak_MISES_max_JOINTBAR_profiles.vtu")
+        .unwrap();
+    assert_eq!(solid["time"], frame["time"]);
+    let bar = floats(&solid["cell_data"]["SET_JOINTBAR"]);
+    let solid_peak = floats(&solid["cell_data"]["MISES"])
+        .iter()
+        .zip(&bar)
+        .filter(|(_, &f)| f == 1.0)
+        .map(|(&m, _)| m)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(solid_peak, peak, "the peak on the bar's solids");
     // The other MAX columns' frames hold their peaks too (the rails' MISES).
     let rails = peaks
         .iter()

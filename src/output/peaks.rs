@@ -9,10 +9,17 @@
 //! state at the time summary.json gives as the column's `time_of_max`, and its cells hold
 //! the very values the history reduced (same element output at the same state).
 //!
+//! With `run --beam-profiles` the beams' solids of each peak frame are beside it
+//! (`<job>_peak_<column>_profiles.vtu`, in `<job>_peaks_profiles.pvd`).
+//!
 //! The arrays are those of any step's `*Output, field` (the union), with `PART` and
-//! `SET_` as every frame; no field output, no peak frames. Memory: one frame's arrays per
-//! MAX column (the default 2D track: a few MB; the 3D joint about 60 MB a column).
+//! `SET_` as every frame; no field output, no peak frames. Memory: one frame's nodal arrays
+//! and element values (160 bytes per element) per MAX column: 0.5 MB a column on the
+//! default 2D track, 13 MB on the 3D joint's CI case and 58 MB on its default model (U and
+//! the element values; 4 MAX columns there). Time: one element output pass per new
+//! maximum, as one envelope sample.
 
+use super::beam_profiles::ProfileMesh;
 use super::frame_data::{self, FrameData};
 use super::observers::View;
 use super::requests::{Column, FieldSelection, Source};
@@ -39,6 +46,9 @@ pub struct PeakFrames {
     series: VtkSeries,
     peaks: Vec<Peak>,
     structure: Vec<bool>,
+    /// With `--beam-profiles`: the beams' solids and `<job>_peaks_profiles.pvd`, one
+    /// `<job>_peak_<column>_profiles.vtu` beside each peak frame.
+    profiles: Option<(ProfileMesh, VtkSeries)>,
 }
 
 /// The frame file of `column`: its name with every character outside letters, digits,
@@ -57,9 +67,15 @@ pub fn file_name(job: &str, column: &str) -> String {
     format!("{job}_peak_{}.vtu", name.trim_matches('_'))
 }
 
+/// The beams' solids beside the peak frame `file`: `<...>_profiles.vtu`.
+fn profile_file(file: &str) -> String {
+    format!("{}_profiles.vtu", file.trim_end_matches(".vtu"))
+}
+
 impl PeakFrames {
-    /// Peak frames for the MAX columns among `columns`, with the arrays of `selection`;
-    /// None when there is no such column or nothing is selected.
+    /// Peak frames for the MAX columns among `columns`, with the arrays of `selection`
+    /// (and the beams' solids beside them with `profile`); None when there is no such
+    /// column or nothing is selected.
     pub fn create(
         dir: &Path,
         job: &str,
@@ -67,6 +83,7 @@ impl PeakFrames {
         mesh: Mesh,
         columns: &[Column],
         selection: &FieldSelection,
+        profile: Option<ProfileMesh>,
     ) -> Result<Option<Self>, Error> {
         if *selection == FieldSelection::default() {
             return Ok(None);
@@ -97,17 +114,25 @@ impl PeakFrames {
                 column: k,
                 file,
                 max: f64::NEG_INFINITY,
-                data: FrameData::new(selection, engine, false),
+                data: FrameData::new(selection, engine, profile.is_some()),
                 dirty: false,
             });
         }
         if peaks.is_empty() {
             return Ok(None);
         }
+        let profiles = match profile.filter(|p| !p.cell_element.is_empty()) {
+            Some(p) => {
+                let series = VtkSeries::new(dir, &format!("{job}_peaks_profiles"), p.mesh.clone())?;
+                Some((p, series))
+            }
+            None => None,
+        };
         Ok(Some(PeakFrames {
             series: VtkSeries::new(dir, &format!("{job}_peaks"), mesh)?,
             peaks,
             structure: frame_data::structure_nodes(engine),
+            profiles,
         }))
     }
 
@@ -146,19 +171,33 @@ impl PeakFrames {
             let (pf, cf) = (frame_data::fields(&points), frame_data::fields(&cells));
             self.series
                 .write_named_frame(&p.file, p.data.time, &pf, &cf)?;
+            if let Some((profile, series)) = self.profiles.as_mut() {
+                let (points, cells) = profile.arrays(&points, &cells, &p.data, &self.structure);
+                let (pf, cf) = (frame_data::fields(&points), frame_data::fields(&cells));
+                series.write_named_frame(&profile_file(&p.file), p.data.time, &pf, &cf)?;
+            }
             p.dirty = false;
         }
-        // The .pvd lists the columns in their order, however their peaks came (so that a
-        // restarted run's listing is the uninterrupted one's).
-        self.series.resume(self.listing())
+        self.relist()
     }
 
-    fn listing(&self) -> Vec<(f64, String)> {
-        self.peaks
+    /// The .pvds list the columns in their order, however their peaks came (so that a
+    /// restarted run's listing is the uninterrupted one's).
+    fn relist(&mut self) -> Result<(), Error> {
+        let listed: Vec<(f64, String)> = self
+            .peaks
             .iter()
             .filter(|p| p.max.is_finite())
             .map(|p| (p.data.time, p.file.clone()))
-            .collect()
+            .collect();
+        if listed.is_empty() {
+            return Ok(());
+        }
+        if let Some((_, series)) = self.profiles.as_mut() {
+            let files = listed.iter().map(|(t, f)| (*t, profile_file(f))).collect();
+            series.resume(files)?;
+        }
+        self.series.resume(listed)
     }
 
     /// Continue from a restart point: the peaks so far are the history's (`stats`, each
@@ -172,11 +211,7 @@ impl PeakFrames {
                 }
             }
         }
-        let listed = self.listing();
-        if listed.is_empty() {
-            return Ok(());
-        }
-        self.series.resume(listed)
+        self.relist()
     }
 
     /// `<job>_peaks.pvd`, once a peak frame is written.

@@ -305,6 +305,9 @@ pub fn print_summary(summary: &Summary) -> String {
     let f = &s.files;
     let files = [
         ("ParaView", f.pvd.as_deref()),
+        ("envelope", f.envelope_pvd.as_deref()),
+        ("peaks", f.peaks_pvd.as_deref()),
+        ("profiles", f.profiles_pvd.as_deref()),
         ("history", f.history_csv.as_deref()),
         ("energy", f.energy_csv.as_deref()),
         ("status", Some(f.sta.as_str())),
@@ -385,7 +388,7 @@ mod tests {
             files: Files {
                 pvd: Some("out/joint.pvd".into()),
                 envelope_pvd: None,
-                peaks_pvd: None,
+                peaks_pvd: Some("out/joint_peaks.pvd".into()),
                 profiles_pvd: None,
                 history_csv: Some("out/history.csv".into()),
                 energy_csv: None,
@@ -507,6 +510,8 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("  status    out/joint.sta"), "{text}");
+        assert!(text.contains("  peaks     out/joint_peaks.pvd"), "{text}");
+        assert!(!text.contains("profiles"), "{text}");
     }
 
     #[test]
