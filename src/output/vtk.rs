@@ -7,7 +7,8 @@
 //!   applies ParaView's "Warp By Vector" (U is tagged as the active vectors, so it is the
 //!   default choice).
 //! - Cells: [`CellKind`] hexahedra (C3D8R, C3D8), quads (CPS4R, R3D4), lines (beams, springs,
-//!   dashpots, R2D2) and vertices (MASS, ROTARYI).
+//!   dashpots, R2D2) and vertices (MASS, ROTARYI); the beams' solids (`beam_profiles`) are
+//!   hexahedra and wedges.
 //! - Point arrays passed by the solver: `U`, `V`, `A`, `RF` (3 components each) and any other
 //!   [`Field`]; `NODE_ID` (the deck's node labels, Int64, the type of VTK's `vtkIdType`) is
 //!   written by this module from [`Mesh::node_ids`].
