@@ -48,6 +48,11 @@ enum Command {
         /// estimate instead of refusing it.
         #[arg(long)]
         allow_unstable_increment: bool,
+        /// Draw the beams (B21, B31) with their sections beside every frame, as
+        /// ABAQUS/Viewer's "render beam profiles": <job>_profiles.pvd, solids at the
+        /// sections' offsets, turned with the nodes (open it beside <job>.pvd).
+        #[arg(long)]
+        beam_profiles: bool,
     },
     /// Read and prepare a deck without running it: model size, mass, stable increment, warnings.
     Check {
@@ -115,7 +120,9 @@ enum ValidateCommand {
         /// Only the cases whose label contains this text (with the base case).
         #[arg(long)]
         only: Option<String>,
-        /// Reuse the runs already in DIR/runs and only rewrite the report.
+        /// Reuse the runs already in DIR/runs and only rewrite the report (the track
+        /// modes, seconds, are recomputed); with any run missing it stops, naming them,
+        /// and writes nothing.
         #[arg(long)]
         reuse: bool,
         #[arg(long, default_value_t = default_threads())]
@@ -187,6 +194,7 @@ fn main() -> ExitCode {
         safety_factor: 0.9,
         restart: false,
         allow_unstable_increment: false,
+        beam_profiles: false,
     });
     match command {
         Command::Run {
@@ -197,6 +205,7 @@ fn main() -> ExitCode {
             safety_factor,
             restart,
             allow_unstable_increment,
+            beam_profiles,
         } => {
             let deck = deck.unwrap_or_else(|| PathBuf::from(DEFAULT_DECK));
             install_signal_handlers();
@@ -206,6 +215,7 @@ fn main() -> ExitCode {
                 safety_factor,
                 restart,
                 allow_unstable_increment,
+                beam_profiles,
             };
             run(&deck, out, flags)
         }
@@ -364,6 +374,7 @@ struct RunFlags {
     safety_factor: f64,
     restart: bool,
     allow_unstable_increment: bool,
+    beam_profiles: bool,
 }
 
 fn run(deck_path: &Path, out: Option<PathBuf>, flags: RunFlags) -> ExitCode {
@@ -373,6 +384,7 @@ fn run(deck_path: &Path, out: Option<PathBuf>, flags: RunFlags) -> ExitCode {
         safety_factor,
         restart,
         allow_unstable_increment,
+        beam_profiles,
     } = flags;
     let model = match deck::read(deck_path) {
         Ok(m) => m,
@@ -390,6 +402,7 @@ fn run(deck_path: &Path, out: Option<PathBuf>, flags: RunFlags) -> ExitCode {
         quiet,
         safety_factor,
         allow_unstable_increment,
+        beam_profiles,
     };
     let outcome = if restart {
         solver::restart(model, &opts, solver::RunControl::default())

@@ -117,6 +117,12 @@ pub struct Files {
     /// `<job>_envelope.pvd`: one envelope frame per step that asked for it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_pvd: Option<String>,
+    /// `<job>_peaks.pvd`: the frames at the peaks of the `reduce=MAX` history columns.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peaks_pvd: Option<String>,
+    /// `<job>_profiles.pvd`: the beams drawn with their sections (`run --beam-profiles`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profiles_pvd: Option<String>,
     pub history_csv: Option<String>,
     pub energy_csv: Option<String>,
     pub sta: String,
@@ -299,6 +305,9 @@ pub fn print_summary(summary: &Summary) -> String {
     let f = &s.files;
     let files = [
         ("ParaView", f.pvd.as_deref()),
+        ("envelope", f.envelope_pvd.as_deref()),
+        ("peaks", f.peaks_pvd.as_deref()),
+        ("profiles", f.profiles_pvd.as_deref()),
         ("history", f.history_csv.as_deref()),
         ("energy", f.energy_csv.as_deref()),
         ("status", Some(f.sta.as_str())),
@@ -379,6 +388,8 @@ mod tests {
             files: Files {
                 pvd: Some("out/joint.pvd".into()),
                 envelope_pvd: None,
+                peaks_pvd: Some("out/joint_peaks.pvd".into()),
+                profiles_pvd: None,
                 history_csv: Some("out/history.csv".into()),
                 energy_csv: None,
                 sta: "out/joint.sta".into(),
@@ -499,6 +510,8 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("  status    out/joint.sta"), "{text}");
+        assert!(text.contains("  peaks     out/joint_peaks.pvd"), "{text}");
+        assert!(!text.contains("profiles"), "{text}");
     }
 
     #[test]

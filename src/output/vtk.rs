@@ -7,7 +7,8 @@
 //!   applies ParaView's "Warp By Vector" (U is tagged as the active vectors, so it is the
 //!   default choice).
 //! - Cells: [`CellKind`] hexahedra (C3D8R, C3D8), quads (CPS4R, R3D4), lines (beams, springs,
-//!   dashpots, R2D2) and vertices (MASS, ROTARYI).
+//!   dashpots, R2D2) and vertices (MASS, ROTARYI); the beams' solids (`beam_profiles`) are
+//!   hexahedra and wedges.
 //! - Point arrays passed by the solver: `U`, `V`, `A`, `RF` (3 components each) and any other
 //!   [`Field`]; `NODE_ID` (the deck's node labels, Int64, the type of VTK's `vtkIdType`) is
 //!   written by this module from [`Mesh::node_ids`].
@@ -46,6 +47,9 @@ pub enum CellKind {
     Hexahedron,
     /// VTK_QUAD (9), 4 nodes.
     Quad,
+    /// VTK_WEDGE (13), 6 nodes: triangle 0, 1, 2 (its right-hand normal pointing away from
+    /// the other) and triangle 3, 4, 5 (the rendered circular beam sections).
+    Wedge,
     /// VTK_LINE (3), 2 nodes.
     Line,
     /// VTK_VERTEX (1), 1 node.
@@ -57,6 +61,7 @@ impl CellKind {
         match self {
             CellKind::Hexahedron => 8,
             CellKind::Quad => 4,
+            CellKind::Wedge => 6,
             CellKind::Line => 2,
             CellKind::Vertex => 1,
         }
@@ -66,6 +71,7 @@ impl CellKind {
         match self {
             CellKind::Hexahedron => CellType::Hexahedron,
             CellKind::Quad => CellType::Quad,
+            CellKind::Wedge => CellType::Wedge,
             CellKind::Line => CellType::Line,
             CellKind::Vertex => CellType::Vertex,
         }
@@ -339,7 +345,41 @@ impl VtkSeries {
         cell_fields: &[Field],
     ) -> Result<PathBuf, Error> {
         let name = format!("{}_{:05}.vtu", self.job, self.frames.len());
-        let path = self.dir.join(&name);
+        let path = self.write_vtu(&name, time, point_fields, cell_fields)?;
+        self.frames.push((time, name));
+        if self.pvd_written.is_none_or(|t| t.elapsed() >= PVD_INTERVAL) {
+            self.write_pvd()?;
+        }
+        Ok(path)
+    }
+
+    /// Write the frame `<dir>/<file>` (a name of its own, not a number: a peak frame) for
+    /// the state at `time`, and list it in the `.pvd` at once; a file already listed is
+    /// replaced, with its new time.
+    pub fn write_named_frame(
+        &mut self,
+        file: &str,
+        time: f64,
+        point_fields: &[Field],
+        cell_fields: &[Field],
+    ) -> Result<PathBuf, Error> {
+        let path = self.write_vtu(file, time, point_fields, cell_fields)?;
+        match self.frames.iter_mut().find(|(_, f)| f == file) {
+            Some(entry) => entry.0 = time,
+            None => self.frames.push((time, file.to_string())),
+        }
+        self.write_pvd()?;
+        Ok(path)
+    }
+
+    fn write_vtu(
+        &self,
+        name: &str,
+        time: f64,
+        point_fields: &[Field],
+        cell_fields: &[Field],
+    ) -> Result<PathBuf, Error> {
+        let path = self.dir.join(name);
         let context = || format!("writing {}", path.display());
         if !time.is_finite() {
             return Err(Error::io(
@@ -429,10 +469,6 @@ impl VtkSeries {
                 w.write_all(self.field_data.as_bytes())?;
                 w.write_all(&text[at..])
             })?;
-        }
-        self.frames.push((time, name));
-        if self.pvd_written.is_none_or(|t| t.elapsed() >= PVD_INTERVAL) {
-            self.write_pvd()?;
         }
         Ok(path)
     }
