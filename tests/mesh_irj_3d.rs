@@ -1484,3 +1484,34 @@ fn amplitude_at(t: &[f64], y: &[f64], f: f64, a: f64, b: f64) -> f64 {
     }
     2.0 * (re * re + im * im).sqrt() / wsum
 }
+
+/// The 3D wheel at rest on the coarse rail cells (0.15 m, outside the fine zone) must not
+/// create energy: the CI deck with its wheelset started over the sleeper at 1.5 m, the
+/// settle only (12 ms). ETOTAL against the settle's work ALLWK: below 1e-3 (on the fine
+/// zone the same settle keeps 1.5e-4: 0.07 J of 451 J, `ci_crossing`'s energy.csv).
+///
+/// FAILS today (issue 10 open, validation/README.md): measured 2026-12-25 (AMD EPYC, 2
+/// threads, 67 358 elements, 16 834 increments, 143 s), ETOTAL 21.4 J of 433 J (4.95e-2)
+/// at 12 ms, rising by about 3 J/ms with `contact point=REFERENCE`; in a 1-thread
+/// diagnostic deck frictionless, 109 J in 7 ms, and 0.39 J with `contact point=DEFORMED`.
+/// `cargo test --release --test mesh_irj_3d -- --ignored coarse_cells --nocapture`.
+#[test]
+#[ignore]
+fn a_wheelset_at_rest_on_the_coarse_cells_creates_no_energy() {
+    let mut p = ci();
+    p.run.start_last_axle_z = 1.5;
+    p.run.settle_time = 0.012;
+    assert!(
+        (p.run.start_last_axle_z - p.irj.z).abs() > p.mesh.fine_half_length + 0.5,
+        "the wheelset must stand on the coarse zone"
+    );
+    let (dir, _summary, _m) = run_generated(&p, "irj3d_coarse_rest", 1);
+    let energy = History::read_file(&dir.join("energy.csv"));
+    let t = p.run.settle_time;
+    let (etotal, allwk) = (energy.at("ETOTAL", t), energy.at("ALLWK", t));
+    println!(
+        "coarse cells at rest: ETOTAL {etotal:.3} J of ALLWK {allwk:.1} J ({:.2e})",
+        etotal / allwk
+    );
+    assert!(etotal.abs() < 1e-3 * allwk, "{etotal} of {allwk}");
+}
