@@ -3,6 +3,8 @@
 //! the named parts, the joint's bolts and end-post, the fasteners' seat stiffness, the
 //! vehicle's static equilibrium, and the CI case's size and stable increment.
 
+mod common;
+use common::amplitude_at;
 use railfe::element::hex8;
 use railfe::mesh::irj_3d::*;
 use railfe::mesh::profile::Moments;
@@ -1465,24 +1467,6 @@ fn smooth_rolling_on_the_generated_8_mm_rail() {
         "{} elements, {} increments, {:.1} s, {:.1} ns per element-increment",
         summary.elements, summary.increments, summary.wall_time_s, summary.ns_per_element_increment
     );
-}
-
-/// Amplitude of the component of y(t) at frequency f over the samples in [a, b] (Hann
-/// window: a transient at another frequency leaks little; exact for a sinusoid with a
-/// whole number of periods in the window).
-fn amplitude_at(t: &[f64], y: &[f64], f: f64, a: f64, b: f64) -> f64 {
-    let idx: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= a && t[i] < b).collect();
-    let n = idx.len() as f64;
-    let mean = idx.iter().map(|&i| y[i]).sum::<f64>() / n;
-    let (mut re, mut im, mut wsum) = (0.0, 0.0, 0.0);
-    for (k, &i) in idx.iter().enumerate() {
-        let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n).cos();
-        let phase = 2.0 * std::f64::consts::PI * f * t[i];
-        re += w * (y[i] - mean) * phase.cos();
-        im += w * (y[i] - mean) * phase.sin();
-        wsum += w;
-    }
-    2.0 * (re * re + im * im).sqrt() / wsum
 }
 
 /// The 3D wheel at rest on the coarse rail cells (0.15 m, outside the fine zone) must not

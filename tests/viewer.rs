@@ -63,9 +63,10 @@ for ds in ET.parse(pvd).getroot().iter("DataSet"):
 print(json.dumps(frames))
 "#;
 
-fn read_frames(pvd: &Path) -> Vec<serde_json::Value> {
+/// Run a VTK reader script (READER, DUMPER) on a .pvd with Debian's python3-vtk9: its JSON.
+fn run_reader(script: &str, pvd: &Path) -> Vec<serde_json::Value> {
     let out = Command::new(PYTHON)
-        .args(["-c", READER, pvd.to_str().unwrap()])
+        .args(["-c", script, pvd.to_str().unwrap()])
         .output()
         .expect("run /usr/bin/python3");
     assert!(
@@ -75,6 +76,10 @@ fn read_frames(pvd: &Path) -> Vec<serde_json::Value> {
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn read_frames(pvd: &Path) -> Vec<serde_json::Value> {
+    run_reader(READER, pvd)
 }
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {
@@ -310,17 +315,7 @@ print(json.dumps(frames))
 "#;
 
 fn dump_frames(pvd: &Path) -> Vec<serde_json::Value> {
-    let out = Command::new(PYTHON)
-        .args(["-c", DUMPER, pvd.to_str().unwrap()])
-        .output()
-        .expect("run /usr/bin/python3");
-    assert!(
-        out.status.success(),
-        "VTK could not read {}: {}",
-        pvd.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    run_reader(DUMPER, pvd)
 }
 
 #[test]

@@ -714,24 +714,6 @@ fn a_cosine_dip_gives_the_force_of_the_lumped_mass_hertz_system() {
 
 // ---------- smooth rolling: the element-passing ripple ----------
 
-/// Amplitude of the component of y(t) at frequency f over the samples in [a, b] (Hann
-/// window, so a slowly decaying transient at another frequency leaks little; exact for a
-/// sinusoid with a whole number of periods in the window).
-fn amplitude_at(t: &[f64], y: &[f64], f: f64, a: f64, b: f64) -> f64 {
-    let idx: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= a && t[i] < b).collect();
-    let n = idx.len() as f64;
-    let mean = idx.iter().map(|&i| y[i]).sum::<f64>() / n;
-    let (mut re, mut im, mut wsum) = (0.0, 0.0, 0.0);
-    for (k, &i) in idx.iter().enumerate() {
-        let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n).cos();
-        let phase = 2.0 * std::f64::consts::PI * f * t[i];
-        re += w * (y[i] - mean) * phase.cos();
-        im += w * (y[i] - mean) * phase.sin();
-        wsum += w;
-    }
-    2.0 * (re * re + im * im).sqrt() / wsum
-}
-
 struct Ripple {
     /// Amplitudes at V / h and 2 V / h over P.
     first: f64,
