@@ -19,11 +19,13 @@
 //! - `Linear`: the hex faces' bilinear shape functions (C0; 4 nodes). A point contact rolling
 //!   over it feels a kink at every node row: a rail bent to curvature kappa is represented
 //!   by chords, higher than the arc by up to kappa h^2 / 8 at mid-element (IRJ3D.md §5.1).
-//! - `Hermite`: piecewise cubic Hermite with tangents from the parabola through each knot and
-//!   its two neighbours (Catmull-Rom on uniform spacing; for non-uniform spacing the
-//!   three-point derivative), one-sided three-point tangents at the ends of a chain. C1
-//!   everywhere, exact for quadratics (so for a circular bend to O(kappa^3 h^4)), and still
-//!   interpolating: the surface passes through the nodes. Up to 4 x 4 = 16 nodes. Some
+//! - `Hermite`: piecewise cubic Hermite, C1 everywhere and interpolating (the surface passes
+//!   through the nodes). Along the rail the tangents are those of the parabola through each
+//!   knot and its two neighbours (the three-point derivative), exact for quadratics (so for
+//!   a circular bend to O(kappa^3 h^4)); across the crown they are chords (Catmull-Rom),
+//!   which do not make humps where graded columns meet a change of arc (`Tangents`);
+//!   one-sided three-point tangents at the ends of a chain; the two agree on uniform
+//!   spacing. Up to 4 x 4 = 16 nodes. Some
 //!   weights are negative (-1/16 for the outer rows at mid-cell on uniform spacing): a small
 //!   share of the contact force pulls on the neighbouring rows.
 //!
@@ -78,11 +80,34 @@ impl Basis1 {
     }
 }
 
+/// How a Hermite chain takes its tangents at the interior knots (the ends are one-sided
+/// three-point derivatives in both).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tangents {
+    /// The derivative of the parabola through the knot and its two neighbours: exact for
+    /// quadratics on any spacing. Where the spacing changes it weights each side's secant by
+    /// the OTHER side's length, so a short steep cell next to a long flat one gives the long
+    /// cell a tangent above three times its secant and its cubic overshoots (a crown sampled
+    /// at 9.5 then 15.9 mm: a hump 2 um above the top node, 2.75 mm off it, on each side).
+    ThreePoint,
+    /// The chord (p_{k+1} - p_{k-1}) / (t_{k+1} - t_{k-1}): each secant weighted by its own
+    /// length, exact for linear functions only (on uniform spacing the same as ThreePoint),
+    /// and no overshoot where the secants change by less than the spacing's ratio allows
+    /// (the crown above: none).
+    Chord,
+}
+
 /// Tangent at knot k of the chain t[lo..=hi] as weights of three consecutive knots from the
-/// returned index: the derivative of the parabola through k and its neighbours (one-sided
-/// at the chain's ends), or the secant of a two-knot chain (third weight 0).
+/// returned index: at an interior knot as `tangents` says, one-sided three-point at the
+/// chain's ends, the secant of a two-knot chain (third weight 0).
 #[inline]
-fn tangent_weights(t: &[f64], lo: usize, hi: usize, k: usize) -> (usize, [f64; 3]) {
+fn tangent_weights(
+    t: &[f64],
+    lo: usize,
+    hi: usize,
+    k: usize,
+    tangents: Tangents,
+) -> (usize, [f64; 3]) {
     if hi - lo < 2 {
         let h = t[hi] - t[lo];
         return (lo, [-1.0 / h, 1.0 / h, 0.0]);
@@ -101,6 +126,9 @@ fn tangent_weights(t: &[f64], lo: usize, hi: usize, k: usize) -> (usize, [f64; 3
             k - 2,
             [h1 / (h0 * s), -s / (h0 * h1), (2.0 * h1 + h0) / (h1 * s)],
         )
+    } else if tangents == Tangents::Chord {
+        let s = t[k + 1] - t[k - 1];
+        (k - 1, [-1.0 / s, 0.0, 1.0 / s])
     } else {
         let (h0, h1) = (t[k] - t[k - 1], t[k + 1] - t[k]);
         let s = h0 + h1;
@@ -112,8 +140,16 @@ fn tangent_weights(t: &[f64], lo: usize, hi: usize, k: usize) -> (usize, [f64; 3
 }
 
 /// Cubic Hermite basis at `x` in the interval [t[j], t[j+1]] of the chain t[lo..=hi]
-/// (lo <= j < hi); `x` may lie slightly outside (the cubic is extended).
-pub fn hermite_basis(t: &[f64], lo: usize, hi: usize, j: usize, x: f64) -> Basis1 {
+/// (lo <= j < hi) with the given interior tangents; `x` may lie slightly outside (the cubic
+/// is extended).
+pub fn hermite_basis(
+    t: &[f64],
+    lo: usize,
+    hi: usize,
+    j: usize,
+    x: f64,
+    tangents: Tangents,
+) -> Basis1 {
     let first = if hi - lo >= 3 {
         (j.saturating_sub(1)).clamp(lo, hi - 3)
     } else {
@@ -141,7 +177,7 @@ pub fn hermite_basis(t: &[f64], lo: usize, hi: usize, j: usize, x: f64) -> Basis
     b.add(j + 1, h01[0], h01[1] * ih, h01[2] * ih2);
     // The tangent terms h m_k h1k(u): m_k is in parameter units, so h h1k(u) m_k.
     for (k, hk) in [(j, h10), (j + 1, h11)] {
-        let (s, m) = tangent_weights(t, lo, hi, k);
+        let (s, m) = tangent_weights(t, lo, hi, k, tangents);
         for (a, &mw) in m.iter().enumerate() {
             if mw != 0.0 {
                 b.add(s + a, h * hk[0] * mw, hk[1] * mw, hk[2] * ih * mw);
@@ -410,9 +446,15 @@ impl RailTopGrid {
             ),
             SurfaceScheme::Hermite => {
                 let (lo, hi) = self.chain(jr);
+                // Across the crown, chords: its columns are often graded (a fine centre
+                // beside coarser flanks) and its curvature changes from arc to arc, where
+                // three-point tangents make humps beside the top node, and the contact
+                // point of a wheel at rest hops between them (`Tangents`). Along the rail,
+                // three-point: the reference top is straight there (both exact), and the
+                // deflection's smooth bowl over graded rows is reproduced to O(h^3).
                 (
-                    hermite_basis(&self.x, 0, self.cols - 1, kc, xi[0]),
-                    hermite_basis(&self.z, lo, hi, jr, xi[1]),
+                    hermite_basis(&self.x, 0, self.cols - 1, kc, xi[0], Tangents::Chord),
+                    hermite_basis(&self.z, lo, hi, jr, xi[1], Tangents::ThreePoint),
                 )
             }
         };
@@ -613,7 +655,7 @@ mod tests {
         for j in 0..T.len() - 1 {
             for i in 0..=10 {
                 let x = T[j] + (T[j + 1] - T[j]) * i as f64 / 10.0;
-                let b = hermite_basis(&T, 0, T.len() - 1, j, x);
+                let b = hermite_basis(&T, 0, T.len() - 1, j, x, Tangents::ThreePoint);
                 let (v, d, dd) = eval(&b, y);
                 assert!((v - y(x)).abs() < 1e-12, "{j} {x}: {v}");
                 assert!((d - (-2.0 + 10.0 * x)).abs() < 1e-10, "{j} {x}: {d}");
@@ -639,16 +681,79 @@ mod tests {
         // parabola derivatives, here far above rounding.
         let y = |t: f64| (40.0 * t).sin();
         let n = T.len() - 1;
-        for k in 1..n {
-            let l = eval(&hermite_basis(&T, 0, n, k - 1, T[k]), y);
-            let r = eval(&hermite_basis(&T, 0, n, k, T[k]), y);
+        for (tangents, k) in [Tangents::ThreePoint, Tangents::Chord]
+            .into_iter()
+            .flat_map(|t| (1..n).map(move |k| (t, k)))
+        {
+            let l = eval(&hermite_basis(&T, 0, n, k - 1, T[k], tangents), y);
+            let r = eval(&hermite_basis(&T, 0, n, k, T[k], tangents), y);
             assert!((l.0 - y(T[k])).abs() < 1e-14 && (r.0 - y(T[k])).abs() < 1e-14);
             assert!((l.1 - r.1).abs() < 1e-12, "knot {k}: {} vs {}", l.1, r.1);
         }
-        let l = eval(&hermite_basis(&T, 0, 3, 2, T[3]), y);
-        let r = eval(&hermite_basis(&T, 3, n, 3, T[3]), y);
+        let l = eval(&hermite_basis(&T, 0, 3, 2, T[3], Tangents::ThreePoint), y);
+        let r = eval(&hermite_basis(&T, 3, n, 3, T[3], Tangents::ThreePoint), y);
         assert!((l.0 - r.0).abs() < 1e-14);
         assert!((l.1 - r.1).abs() > 1e-3, "{} vs {}", l.1, r.1);
+    }
+
+    #[test]
+    fn chord_tangents_reproduce_lines_and_keep_a_graded_crown_single_topped() {
+        // Chords are exact for linear functions on any spacing (1e-12 of the scale), and for
+        // quadratics on uniform spacing, where they are the three-point tangents.
+        let n = T.len() - 1;
+        for j in 0..n {
+            let x = 0.3 * T[j] + 0.7 * T[j + 1];
+            let (v, d, dd) = eval(&hermite_basis(&T, 0, n, j, x, Tangents::Chord), |t| {
+                1.0 + 4.0 * t
+            });
+            assert!(
+                (v - (1.0 + 4.0 * x)).abs() < 1e-12 && (d - 4.0).abs() < 1e-10,
+                "{j}"
+            );
+            assert!(dd.abs() < 1e-7, "{j}: {dd}");
+        }
+        let u: Vec<f64> = (0..6).map(|i| 0.01 * i as f64).collect();
+        let q = |t: f64| 3.0 - 2.0 * t + 5.0 * t * t;
+        for j in 0..5 {
+            let x = u[j] + 0.004;
+            let c = eval(&hermite_basis(&u, 0, 5, j, x, Tangents::Chord), q);
+            let p = eval(&hermite_basis(&u, 0, 5, j, x, Tangents::ThreePoint), q);
+            assert!(
+                (c.0 - p.0).abs() < 1e-14 && (c.1 - p.1).abs() < 1e-11,
+                "{j}"
+            );
+        }
+        // The top of the CI deck's rail section (60E1 at 10 mm, tests/mesh_irj_3d.rs):
+        // columns 8.5, 9.5, 15.9, 15.9, 9.5, 8.5 mm apart, heights below the top node. With
+        // three-point tangents the cells beside the top bulge 1.99 um above it 2.75 mm off
+        // it (two maxima: the point of a wheel at rest hops between them); with chords the
+        // top node is the highest point of the chain (sampled every 0.1 % of a cell, to
+        // rounding 1e-15 m).
+        let xs = [-0.03386, -0.02537, -0.0159, 0.0, 0.0159, 0.02537, 0.03386];
+        let ys = [
+            -6.176e-3, -2.059e-3, -0.537e-3, 0.0, -0.537e-3, -2.059e-3, -6.176e-3,
+        ];
+        let highest = |tangents: Tangents| {
+            let mut top = (f64::NEG_INFINITY, 0.0);
+            for j in 0..xs.len() - 1 {
+                for i in 0..=1000 {
+                    let x = xs[j] + (xs[j + 1] - xs[j]) * i as f64 / 1000.0;
+                    let b = hermite_basis(&xs, 0, xs.len() - 1, j, x, tangents);
+                    let v: f64 = (0..b.count).map(|k| b.w[k] * ys[b.first + k]).sum();
+                    if v > top.0 {
+                        top = (v, x);
+                    }
+                }
+            }
+            top
+        };
+        let (bulge, at) = highest(Tangents::ThreePoint);
+        assert!(
+            bulge > 1.9e-6 && (at.abs() - 2.75e-3).abs() < 0.1e-3,
+            "{bulge} at {at}"
+        );
+        let (top, at) = highest(Tangents::Chord);
+        assert!(top < 1e-15 && at.abs() < 1e-15, "{top} at {at}");
     }
 
     fn grid_nodes(rows: usize, cols: usize) -> Vec<[f64; 3]> {

@@ -27,7 +27,9 @@
 //! rail top at the contact), the Hertz energy E = 0.4 C_H delta^2.5 gives the wheel F n at
 //! the contact point and each rail node -w_i F n: the nodal forces do exactly the work
 //! -F d(delta) (tested by finite differences), sum to -F n, and their moment is that of -F n
-//! at the contact point (sum_i w_i p_i = P).
+//! at the contact point (sum_i w_i p_i = P). That is the `Deformed` search; the default
+//! `Reference` search (see `ContactSearch`: the point is not the deformed top's minimiser,
+//! so its motion does not drop out) adds that motion's share to the same forces.
 //!
 //! Irregularity (`RailProfile`):
 //! - The smooth profile r(Z) (elevation, slope; negative below nominal: the
@@ -61,7 +63,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::rail_surface::{
-    cell_of, hermite_basis, GeometryError, Patch, RailTopGrid, SurfacePoint, MAX_PATCH,
+    cell_of, hermite_basis, GeometryError, Patch, RailTopGrid, SurfacePoint, Tangents, MAX_PATCH,
 };
 use super::{friction, hertz};
 
@@ -135,7 +137,7 @@ impl TreadProfile {
     fn radius(&self, s: f64) -> (f64, f64, f64) {
         let n = self.s.len();
         let at = |j: usize, x: f64| {
-            let b = hermite_basis(&self.s, 0, n - 1, j, x);
+            let b = hermite_basis(&self.s, 0, n - 1, j, x, Tangents::ThreePoint);
             let mut v = (0.0, 0.0, 0.0);
             for k in 0..b.count {
                 let r = self.r[b.first + k];
@@ -292,19 +294,23 @@ pub struct WheelRailLaw {
 /// Where the contact point is looked for.
 ///
 /// - `Reference` (the default): the material point deepest inside the wheel on the
-///   undeformed rail top (irregularity and steps included), a function of the wheel's pose
-///   only; the approach and the force are taken at that material point of the deformed
-///   (patch-averaged) surface. A steel rail meshed at 5-10 mm dents under the wheel's
+///   undeformed rail top (irregularity and steps included) moved rigidly by the rail's
+///   patch-averaged displacement at that same point (a fixed point, `following_point`): a
+///   function of the wheel's pose relative to the rail there; the approach and the force
+///   are taken at that material point of the deformed (patch-averaged) surface. A steel rail meshed at 5-10 mm dents under the wheel's
 ///   force by about F / (E h) = 60 um over one node spacing, which is more than the crown's
 ///   sag over that spacing (47 um at 5.3 mm on a 300 mm crown): the deformed top then has
 ///   several minima round the loaded nodes, the deepest point wanders between them, and
 ///   the run gains energy (the CI joint's settle: 7.8e-3 of the work in 3 ms, against
-///   2.5e-4 with this search) and stick friction winds up (8.8 against 1.4 kN). With the
-///   point fixed by the pose the rail forces -W_i F n are exactly the gradient of the Hertz
-///   energy and a wheel at rest is exactly conservative; a rolling wheel misses the work
-///   F (grad g . P_Z) dz of the point moving along a rail top that is not level under it
-///   (the slope of the deflection bowl relative to the wheel: zero under a symmetric bowl,
-///   the energy balance of the crossing measures it).
+///   2.5e-4 with this search) and stick friction winds up (8.8 against 1.4 kN). The point
+///   moves with the wheel and the rail as `Following` says, and the forces carry that
+///   motion: the approach's slope along the deformed top under the point (the deflection
+///   bowl's and the dent's relative to the wheel, the profile's) times the point's advance,
+///   a force through the centre and a moment on the wheel, -W_i times the force on the rail
+///   nodes. So the forces are the exact gradient of the Hertz energy for a wheel at rest and
+///   rolling (finite differences, unit test), and the energy depends on the relative
+///   position of wheel and rail only (momentum is conserved; the point is not moved by the
+///   rail's rotation, a rotation of the whole changes the energy at second order).
 /// - `Deformed`: the exact minimiser on the deformed surface (energy-consistent for a
 ///   rolling wheel too, module doc), for rails stiff or coarse enough not to dent between
 ///   nodes.
@@ -437,16 +443,13 @@ pub fn evaluate(
         patch: &patch,
         x0,
         u: Some(u),
+        shift: [0.0; 3],
         floor: 1e-9 / wheel.tape_radius(),
         noise: 8.0 * f64::EPSILON * (norm(pose.centre) + wheel.tape_radius()),
     };
     let searched = match law.search {
         ContactSearch::Deformed => deformed.closest(wheel),
-        ContactSearch::Reference => Search {
-            u: None,
-            ..deformed
-        }
-        .closest(wheel),
+        ContactSearch::Reference => following_point(&deformed, wheel, u),
     };
     let Some(best) = searched else {
         return out;
@@ -473,7 +476,21 @@ pub fn evaluate(
     let support = patch.support(grid, best.xi);
     // Normal force: F (-grad g), the exact energy gradient (grad g is unit up to O(delta r'')).
     let f_normal = scale(gap.grad, -force);
-    let tilt = scale(dual_z(&sp), -force * slope);
+    // The point's own motion: the profile's slope (and, for the reference search, the
+    // deformed top's slope under the wheel) times the point's advance (module doc).
+    let (tilt, tilt_moment) = match law.search {
+        ContactSearch::Deformed => (scale(dual_z(&sp), -force * slope), [0.0; 3]),
+        ContactSearch::Reference => {
+            let reference = Search {
+                u: None,
+                ..deformed
+            }
+            .surface(best.kc, best.jr, best.sigma, best.xi);
+            let follow = Following::at(&reference, &sp, &gap, sub(q, pose.centre), best.held);
+            let slopes = [-dot(gap.grad, sp.p_x), -dot(gap.grad, sp.p_z) + slope];
+            follow.forces(slopes, force, deformed.floor)
+        }
+    };
     let mut f_t = [0.0; 3];
     let mut dissipation = 0.0;
     if law.mu > 0.0 {
@@ -486,8 +503,9 @@ pub fn evaluate(
     }
     let on_wheel = add(add(f_normal, tilt), f_t);
     out.wheel_force = on_wheel;
-    // The tilt acts through the centre (no moment): see the module doc.
-    out.wheel_moment = cross(sub(q, pose.centre), add(f_normal, f_t));
+    // The tilt acts through the centre, its moment is that of the point's turning with the
+    // wheel (zero for the deformed search): see the module doc.
+    out.wheel_moment = add(cross(sub(q, pose.centre), add(f_normal, f_t)), tilt_moment);
     out.rail_count = support.count;
     for i in 0..support.count {
         out.rail_nodes[i] = support.nodes[i];
@@ -504,6 +522,115 @@ pub fn evaluate(
         closed: true,
     };
     out
+}
+
+/// Fixed-point iterations of the reference search (each a search on the reference top moved
+/// by the rail's displacement at the last point; the point moves by the rail's slope, ~1e-3,
+/// times its last move, so three digits per iteration: 3-5 in practice).
+const FOLLOW_ITERATIONS: usize = 12;
+/// The fixed point is reached when the material point moves less than this (m): its error
+/// then changes the approach by the slope times it, ~1e-15 m.
+const FOLLOW_TOLERANCE: f64 = 1e-12;
+
+/// The reference search's contact point: the material point nearest the wheel on the
+/// undeformed rail top moved rigidly by the patch's mean displacement at that same point,
+/// xi = argmin g(X(.) + U_bar(xi)) (module doc), by fixed-point iteration from the undeformed
+/// top.
+fn following_point(deformed: &Search, wheel: &Wheel, u: &[[f64; 3]]) -> Option<Closest> {
+    let mut search = Search {
+        u: None,
+        shift: [0.0; 3],
+        ..*deformed
+    };
+    let mut best = search.closest(wheel)?;
+    for _ in 0..FOLLOW_ITERATIONS {
+        search.shift = deformed.patch.mean(deformed.grid, best.xi, u).p;
+        let next = search.closest(wheel)?;
+        let moved = (0..2).any(|d| (next.xi[d] - best.xi[d]).abs() > FOLLOW_TOLERANCE);
+        best = next;
+        if !moved {
+            break;
+        }
+    }
+    Some(best)
+}
+
+/// How the reference search's material point xi moves with the wheel and the rail.
+///
+/// xi solves Phi = X_xi^T grad g(X(xi) + U_bar) = 0 with U_bar frozen at the point (X the
+/// undeformed top, Q = X + U_bar the deformed one, H the gap's Hessian, r = Q - c). Its
+/// differential is J dxi = X_xi^T H (dc - sum W_i du_i) - X_xi^T (H [r]x - [grad g]x) dtheta
+/// with J_ij = grad g . X_ij + X_i . H Q_j; a coordinate held by a box edge, or without
+/// curvature (a cylinder across a flat top), does not move.
+struct Following {
+    /// H X_X, H X_Z.
+    h_tangents: [[f64; 3]; 2],
+    /// grad g x X_i - r x (H X_i): the rows of X_xi^T (H [r]x - [grad g]x), transposed.
+    turns: [[f64; 3]; 2],
+    jacobian: [[f64; 2]; 2],
+    free: [bool; 2],
+}
+
+impl Following {
+    fn at(
+        reference: &SurfacePoint,
+        deformed: &SurfacePoint,
+        gap: &Gap,
+        r: [f64; 3],
+        held: [i8; 2],
+    ) -> Following {
+        let tangents = [reference.p_x, reference.p_z];
+        let second = [
+            [reference.p_xx, reference.p_xz],
+            [reference.p_xz, reference.p_zz],
+        ];
+        let q_xi = [deformed.p_x, deformed.p_z];
+        let h_tangents = tangents.map(|t| mat_vec(&gap.hess, t));
+        let turns = [0, 1].map(|i| sub(cross(gap.grad, tangents[i]), cross(r, h_tangents[i])));
+        let mut jacobian = [[0.0; 2]; 2];
+        for (i, row) in jacobian.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = dot(gap.grad, second[i][j]) + dot(h_tangents[i], q_xi[j]);
+            }
+        }
+        Following {
+            h_tangents,
+            turns,
+            jacobian,
+            free: held.map(|h| h == 0),
+        }
+    }
+
+    /// The wheel's force and moment from the approach's dependence on xi: with
+    /// d delta / d xi = `slopes` and v = J^-T slopes, the force -F sum_i v_i H X_i (through the
+    /// centre) and the moment F sum_i v_i (grad g x X_i - r x H X_i); the rail nodes take
+    /// -W_i times the force (the point moves with the rail's rigid motion).
+    fn forces(&self, slopes: [f64; 2], force: f64, floor: f64) -> ([f64; 3], [f64; 3]) {
+        let v = self.adjoint(slopes, floor);
+        let mut f = [0.0; 3];
+        let mut m = [0.0; 3];
+        for i in 0..2 {
+            f = add(f, scale(self.h_tangents[i], -force * v[i]));
+            m = add(m, scale(self.turns[i], force * v[i]));
+        }
+        (f, m)
+    }
+
+    /// v solving J^T v = s over the free, curved coordinates (0 on the others).
+    fn adjoint(&self, s: [f64; 2], floor: f64) -> [f64; 2] {
+        let j = self.jacobian;
+        let curved = [0, 1].map(|d| self.free[d] && j[d][d].abs() > floor);
+        if curved[0] && curved[1] {
+            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+            if det.abs() > 1e-12 * (j[0][0] * j[1][1]).abs() {
+                return [
+                    (j[1][1] * s[0] - j[1][0] * s[1]) / det,
+                    (j[0][0] * s[1] - j[0][1] * s[0]) / det,
+                ];
+            }
+        }
+        [0, 1].map(|d| if curved[d] { s[d] / j[d][d] } else { 0.0 })
+    }
 }
 
 /// The dual tangent m_Z of the surface at a point: m_Z . P_X = 0, m_Z . P_Z = 1 (the change
@@ -529,7 +656,8 @@ struct WheelFrame<'a> {
 }
 
 /// The gap function at a point: value (normal distance to the tread, negative inside), its
-/// gradient, an approximate Hessian (the O(gap) terms dropped: Newton only) and s.
+/// gradient, its Hessian without the O(gap) term (g (k'/k^2)' a a: a relative ~1e-4 of the
+/// rest at the contact; exact for cylinders and cones) and s.
 struct Gap {
     value: f64,
     grad: [f64; 3],
@@ -555,12 +683,17 @@ impl WheelFrame<'_> {
             scale(sub(e, scale(self.a, dr)), 1.0 / k),
             scale(self.a, g * dr * ddr / (k * k * k)),
         );
+        // Hessian of (rho - r) / k: grad grad (rho - r) / k - (k' / k^2) (grad(rho - r) a + a
+        // grad(rho - r)), k' = r' r'' / k.
+        let grad_rho_r = sub(e, scale(self.a, dr));
+        let kk = dr * ddr / (k * k * k);
         let mut hess = [[0.0; 3]; 3];
         for (i, row) in hess.iter_mut().enumerate() {
             for (j, h) in row.iter_mut().enumerate() {
                 let id = if i == j { 1.0 } else { 0.0 };
                 let aa = self.a[i] * self.a[j];
-                *h = ((id - aa - e[i] * e[j]) / rho - ddr * aa) / k;
+                *h = ((id - aa - e[i] * e[j]) / rho - ddr * aa) / k
+                    - kk * (grad_rho_r[i] * self.a[j] + self.a[i] * grad_rho_r[j]);
             }
         }
         Some(Gap {
@@ -600,12 +733,14 @@ struct BoxMin {
     held: [i8; 2],
 }
 
-/// The closest point found: cell, material point, step offset.
+/// The closest point found: cell, material point, step offset, and the coordinates held by
+/// an edge of its box (-1 lower, +1 upper; 0 free).
 struct Closest {
     kc: usize,
     jr: usize,
     xi: [f64; 2],
     sigma: f64,
+    held: [i8; 2],
 }
 
 struct Search<'a> {
@@ -614,8 +749,10 @@ struct Search<'a> {
     profile: &'a RailProfile<'a>,
     patch: &'a Patch,
     x0: &'a [[f64; 3]],
-    /// The displacement of the surface searched (None: the undeformed one).
+    /// The displacement of the surface searched (None: the undeformed one, moved rigidly by
+    /// `shift`).
     u: Option<&'a [[f64; 3]]>,
+    shift: [f64; 3],
     /// Hessian entries below this (1/m) count as flat.
     floor: f64,
     /// Rounding of the gap: a few ulps of the coordinates' magnitude. The line search
@@ -628,11 +765,13 @@ struct Search<'a> {
 impl Search<'_> {
     /// The rail top the wheel meets at material point xi of cell (kc, jr): the reference
     /// surface (with the step offset sigma) moved by the patch's mean displacement there,
-    /// X(xi) + U_bar(xi) (see the module doc); the reference surface X(xi) when `u` is None.
+    /// X(xi) + U_bar(xi) (see the module doc); the reference surface moved rigidly,
+    /// X(xi) + shift, when `u` is None.
     fn surface(&self, kc: usize, jr: usize, sigma: f64, xi: [f64; 2]) -> SurfacePoint {
         let mut sp = self.grid.support(kc, jr, xi).field(self.x0);
         sp.p[1] += sigma;
         let Some(u) = self.u else {
+            sp.p = add(sp.p, self.shift);
             return sp;
         };
         let m = self.patch.mean(self.grid, xi, u);
@@ -759,7 +898,7 @@ impl Search<'_> {
             let sigma = self.profile.node_offset(z[r]);
             for c in 0..g.cols() {
                 let n = g.node(r, c);
-                let u = self.u.map_or([0.0; 3], |u| u[n]);
+                let u = self.u.map_or(self.shift, |u| u[n]);
                 let p = [
                     self.x0[n][0] + u[0],
                     self.x0[n][1] + u[1] + sigma,
@@ -839,6 +978,7 @@ impl Search<'_> {
             jr: m.b.jr,
             xi: m.xi,
             sigma: m.b.sigma,
+            held: m.held,
         })
     }
 
@@ -1250,13 +1390,19 @@ mod tests {
             .collect();
         // The point contact and the patch of the deck (half-widths the smallest spacing, 8
         // mm: the rail's displacement averaged over 8 x 4 samples, W_i for w_i).
+        // Both searches: the deformed top's minimiser and the reference search's following
+        // point (whose forces carry the point's motion over the bowl's slope, ~1e-3 F).
         let cases = [
             (SurfaceScheme::Hermite, [0.0; 2]),
             (SurfaceScheme::Linear, [0.0; 2]),
             (SurfaceScheme::Hermite, [0.008; 2]),
             (SurfaceScheme::Linear, [0.008; 2]),
         ];
-        for (scheme, window) in cases {
+        let searches = [ContactSearch::Deformed, ContactSearch::Reference];
+        for (search, (scheme, window)) in searches
+            .iter()
+            .flat_map(|s| cases.iter().map(move |c| (*s, *c)))
+        {
             // Columns offset by half a cell so the cone's contact (x ~ -15 mm) is mid-cell.
             let r = rail(&z, &uniform(-0.036, 0.008, 10), Some(0.3), scheme);
             let u = bowl(&r.x0, 21.6);
@@ -1270,7 +1416,11 @@ mod tests {
             )
             .unwrap();
             let rot = rotation([0.0, 0.002, 0.001]);
-            let l = WheelRailLaw { window, ..law(0.0) };
+            let l = WheelRailLaw {
+                window,
+                search,
+                ..law(0.0)
+            };
             let mut p = pose([0.004, TOP + R, 21.5893]);
             p.rotation = rot;
             // Lower the wheel to an approach of about 1e-4 (delta is linear in the height).
@@ -1310,9 +1460,30 @@ mod tests {
                 };
                 let work: f64 = res.rail_loads().map(|(n, f)| dot(f, v[n])).sum();
                 let fd = -derivative(energy, h);
-                assert!(rel(work, fd) < 1e-8, "{scheme:?} {trial}: {work} vs {fd}");
+                assert!(
+                    rel(work, fd) < 1e-8,
+                    "{search:?} {scheme:?} {trial}: {work} vs {fd}"
+                );
                 assert!(work.abs() > 0.1 * res.cfn, "a test that can fail: {work}");
             }
+            // Wheel and rail moved together: nothing changes (the energy is that of their
+            // relative position; rounding F x 1e-15 m is 1e-11 of it; the reference search
+            // without its shift would move the point by 0.5 mm over a top sloping ~1e-3:
+            // 1e-2), and the forces sum to zero (momentum).
+            let d = [3e-4, -2e-4, 5e-4];
+            let moved: Vec<[f64; 3]> = u.iter().map(|a| add(*a, d)).collect();
+            let mut q = p;
+            q.centre = add(p.centre, d);
+            let e_moved = eval(&r, &cone, &q, &l, &moved).energy;
+            assert!(
+                rel(e_moved, res.energy) < 1e-9,
+                "{search:?} {scheme:?}: {e_moved} vs {}",
+                res.energy
+            );
+            let total = res
+                .rail_loads()
+                .fold(res.wheel_force, |t, (_, f)| add(t, f));
+            assert!(norm(total) < 1e-9 * res.cfn, "{total:?}");
             for d in 0..3 {
                 let mut dir = [0.0; 3];
                 dir[d] = 1.0;
@@ -1324,7 +1495,7 @@ mod tests {
                 let fd = -derivative(translate, h);
                 assert!(
                     (res.wheel_force[d] - fd).abs() < 1e-8 * res.cfn,
-                    "{scheme:?} force {d}: {} vs {fd}",
+                    "{search:?} {scheme:?} force {d}: {} vs {fd}",
                     res.wheel_force[d]
                 );
                 let turn = |e: f64| {
@@ -1335,7 +1506,7 @@ mod tests {
                 let fd = -derivative(turn, h);
                 assert!(
                     (res.wheel_moment[d] - fd).abs() < 1e-8 * res.cfn * R,
-                    "{scheme:?} moment {d}: {} vs {fd}",
+                    "{search:?} {scheme:?} moment {d}: {} vs {fd}",
                     res.wheel_moment[d]
                 );
             }
