@@ -297,12 +297,13 @@ pub struct WheelRailLaw {
 ///   undeformed rail top (irregularity and steps included) moved rigidly by the rail's
 ///   patch-averaged displacement at that same point (a fixed point, `following_point`): a
 ///   function of the wheel's pose relative to the rail there; the approach and the force
-///   are taken at that material point of the deformed (patch-averaged) surface. A steel rail meshed at 5-10 mm dents under the wheel's
-///   force by about F / (E h) = 60 um over one node spacing, which is more than the crown's
-///   sag over that spacing (47 um at 5.3 mm on a 300 mm crown): the deformed top then has
-///   several minima round the loaded nodes, the deepest point wanders between them, and
-///   the run gains energy (the CI joint's settle: 7.8e-3 of the work in 3 ms, against
-///   2.5e-4 with this search) and stick friction winds up (8.8 against 1.4 kN). The point
+///   are taken at that material point of the deformed (patch-averaged) surface. A steel
+///   rail meshed at 5-10 mm dents under the wheel's force by about F / (E h) = 60 um over
+///   one node spacing, which is more than the crown's sag over that spacing (47 um at
+///   5.3 mm on a 300 mm crown): the deformed top then has several minima round the loaded
+///   nodes, the deepest point wanders between them, and the run gains energy (the CI
+///   joint's settle: 7.8e-3 of the work in 3 ms, against 2.5e-4 with this search) and
+///   stick friction winds up (8.8 against 1.4 kN). The point
 ///   moves with the wheel and the rail as `Following` says, and the forces carry that
 ///   motion: the approach's slope along the deformed top under the point (the deflection
 ///   bowl's and the dent's relative to the wheel, the profile's) times the point's advance,
