@@ -1247,10 +1247,9 @@ fn c80_static_equilibrium_and_suspension_deflections() {
     let mut c = Checks::default();
     // Energy balance over the settle: ETOTAL against the work put in (gravity, the
     // preloads and pretensions), 1 % (IRJ3D.md V14), not the summary's error, which the
-    // launch's 14 MJ of prescribed motion would dilute. Open (issue 10): the 3D wheel on
-    // the coarse rail cells (0.15 m) creates energy with the reference contact point
-    // (about 3 J/ms per wheelset at rest: xi* follows the wheel's lateral motion on a top
-    // the dent tilts), and all eight wheels of this case stand on the coarse zone.
+    // launch's 14 MJ of prescribed motion would dilute. All eight wheels of this case
+    // stand on the coarse rail cells (0.15 m), where the crown's humps made the contact
+    // point hop (1.25 % until commit 410b1f0; 2.65e-6 after it).
     let energy = History::read_file(&dir.join("energy.csv"));
     let (etotal, allwk) = (energy.at("ETOTAL", t_settle), energy.at("ALLWK", t_settle));
     c.check(
