@@ -49,6 +49,7 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod output;
+pub mod partition;
 pub mod post;
 pub mod preflight;
 pub mod restart;
