@@ -63,6 +63,19 @@ enum Command {
         #[arg(long)]
         allow_unstable_increment: bool,
     },
+    /// Split a deck's elements over MPI ranks (recursive coordinate bisection) without
+    /// running it: elements, shared nodes and bytes sent per increment, per rank.
+    Partition {
+        deck: Option<PathBuf>,
+        /// Numbers of ranks, e.g. `-n 2,4,8,64`.
+        #[arg(
+            short = 'n',
+            long = "ranks",
+            value_delimiter = ',',
+            default_value = "2"
+        )]
+        ranks: Vec<usize>,
+    },
     /// Generate a model deck from a TOML parameter file.
     #[command(subcommand)]
     Mesh(MeshCommand),
@@ -226,6 +239,10 @@ fn main() -> ExitCode {
         } => {
             let deck = deck.unwrap_or_else(|| PathBuf::from(DEFAULT_DECK));
             check(&deck, safety_factor, allow_unstable_increment)
+        }
+        Command::Partition { deck, ranks } => {
+            let deck = deck.unwrap_or_else(|| PathBuf::from(DEFAULT_DECK));
+            partition(&deck, &ranks)
         }
         Command::Mesh(MeshCommand::JointedRail2d {
             params,
@@ -481,6 +498,35 @@ fn post_process(dir: &Path, summary: &mut railfe::output::summary::Summary) {
 /// `railfe check`: read the deck and run every check `run` makes before its first
 /// increment (railfe::preflight), then print the model's size, mass and per-step
 /// increments. Passing means `run` starts.
+/// `railfe partition`: the report of each number of ranks.
+fn partition(deck_path: &Path, ranks: &[usize]) -> ExitCode {
+    let model = match deck::read(deck_path) {
+        Ok(m) => m,
+        Err(e) => return report(&Error::Deck(e)),
+    };
+    let engine = match railfe::engine::prepare(&model) {
+        Ok((engine, _)) => engine,
+        Err(e) => return report(&Error::Deck(e)),
+    };
+    println!("deck       {}", deck_path.display());
+    println!(
+        "elements   {} ({} with internal force), nodes {}",
+        engine.element_count(),
+        engine.active_element_count(),
+        engine.node_count()
+    );
+    for &n in ranks {
+        match railfe::partition::Partition::build(&model, &engine, n) {
+            Ok(p) => print!("{}", railfe::partition::volume::report(&p, &engine)),
+            Err(e) => {
+                eprintln!("railfe: error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
+
 fn check(deck_path: &Path, safety_factor: f64, allow_unstable: bool) -> ExitCode {
     let model = match deck::read(deck_path) {
         Ok(m) => m,
