@@ -266,27 +266,39 @@ pub fn accelerations(
             .into_par_iter()
             .enumerate()
             .for_each(|(c, (vn, vrn, a, ar))| {
-                for k in 0..vn.len() {
-                    let n = c * NODE_CHUNK + k;
-                    let m = mass[n];
+                // The chunk's slice of every input, cut to the chunk's length: the loops
+                // below then index within known bounds (no bounds checks in the hot loop).
+                let r = c * NODE_CHUNK..c * NODE_CHUNK + vn.len();
+                let n = vn.len();
+                let (mass, alpha) = (&mass[r.clone()][..n], &alpha[r.clone()][..n]);
+                let (f_ext, f_int, v) = (&f_ext[r.clone()], &f_int[r.clone()], &v[r.clone()]);
+                let (f_ext, f_int, v, a) = (&f_ext[..n], &f_int[..n], &v[..n], &mut a[..n]);
+                for k in 0..n {
+                    let m = mass[k];
                     // Massless translations belong to rigid bodies or fixed nodes: they
                     // are set below.
                     let inv_m = if m > 0.0 { 1.0 / m } else { 0.0 };
-                    let alpha_n = alpha[n] + global;
-                    let damping = alpha_n * m;
+                    let damping = (alpha[k] + global) * m;
                     for d in 0..3 {
-                        a[k][d] = (f_ext[n][d] - f_int[n][d] - damping * v[n][d]) * inv_m;
-                        vn[k][d] = v[n][d] + dt_avg * a[k][d];
+                        a[k][d] = (f_ext[k][d] - f_int[k][d] - damping * v[k][d]) * inv_m;
+                        vn[k][d] = v[k][d] + dt_avg * a[k][d];
                     }
-                    if rot {
+                }
+                if rot {
+                    let (m_ext, m_int, vr) = (&m_ext[r.clone()], &m_int[r.clone()], &vr[r]);
+                    let (m_ext, m_int, vr) = (&m_ext[..n], &m_int[..n], &vr[..n]);
+                    let (inertia, ar, vrn) =
+                        (&inertia[c * NODE_CHUNK..][..n], &mut ar[..n], &mut vrn[..n]);
+                    for k in 0..n {
+                        let alpha_n = alpha[k] + global;
                         for d in 0..3 {
-                            let j = inertia[n][d];
+                            let j = inertia[k][d];
                             ar[k][d] = if j > 0.0 {
-                                (m_ext[n][d] - m_int[n][d] - alpha_n * j * vr[n][d]) / j
+                                (m_ext[k][d] - m_int[k][d] - alpha_n * j * vr[k][d]) / j
                             } else {
                                 0.0
                             };
-                            vrn[k][d] = vr[n][d] + dt_avg * ar[k][d];
+                            vrn[k][d] = vr[k][d] + dt_avg * ar[k][d];
                         }
                     }
                 }
@@ -561,25 +573,27 @@ fn nodal_energies(
         .enumerate()
         .for_each(|(c, sum)| {
             let (mut ke, mut vd) = (0.0, 0.0);
-            for n in c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(mass.len()) {
-                let m = mass[n];
+            // The chunk's slices, cut to its length (no bounds checks in the loops).
+            let r = c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(mass.len());
+            let n = r.len();
+            let (mass, alpha) = (&mass[r.clone()][..n], &alpha[r.clone()][..n]);
+            let (v, a) = (&v[r.clone()][..n], &a[r.clone()][..n]);
+            for k in 0..n {
+                let m = mass[k];
                 for d in 0..3 {
-                    let vm = v[n][d] + half * a[n][d];
+                    let vm = v[k][d] + half * a[k][d];
                     ke += 0.5 * m * vm * vm;
                     if damped {
-                        vd += (alpha[n] + global_damping) * m * v[n][d] * vm * dt_damp;
+                        vd += (alpha[k] + global_damping) * m * v[k][d] * vm * dt_damp;
                     }
                 }
                 if rot {
+                    let (j, vr, ar) = (inertia[r.start + k], vr[r.start + k], ar[r.start + k]);
                     for d in 0..3 {
-                        let wm = vr[n][d] + half * ar[n][d];
-                        ke += 0.5 * inertia[n][d] * wm * wm;
+                        let wm = vr[d] + half * ar[d];
+                        ke += 0.5 * j[d] * wm * wm;
                         if damped {
-                            vd += (alpha[n] + global_damping)
-                                * inertia[n][d]
-                                * vr[n][d]
-                                * wm
-                                * dt_damp;
+                            vd += (alpha[k] + global_damping) * j[d] * vr[d] * wm * dt_damp;
                         }
                     }
                 }
@@ -659,15 +673,20 @@ pub fn advance(
             .into_par_iter()
             .enumerate()
             .for_each(|(c, (u, du, ur, dur))| {
-                for k in 0..u.len() {
-                    let n = c * NODE_CHUNK + k;
+                // Slices of the chunk's length: no bounds checks in the loops.
+                let n = u.len();
+                let (v, du) = (&v[c * NODE_CHUNK..][..n], &mut du[..n]);
+                for k in 0..n {
                     for d in 0..3 {
-                        du[k][d] = dt * v[n][d];
+                        du[k][d] = dt * v[k][d];
                         u[k][d] += du[k][d];
                     }
-                    if rot {
+                }
+                if rot {
+                    let (vr, ur, dur) = (&vr[c * NODE_CHUNK..][..n], &mut ur[..n], &mut dur[..n]);
+                    for k in 0..n {
                         for d in 0..3 {
-                            dur[k][d] = dt * vr[n][d];
+                            dur[k][d] = dt * vr[k][d];
                             ur[k][d] += dur[k][d];
                         }
                     }
@@ -783,10 +802,12 @@ fn gather(slab: &[[f64; 3]], map: &crate::engine::GatherMap, out: &mut [[f64; 3]
     out.par_chunks_mut(NODE_CHUNK)
         .enumerate()
         .for_each(|(c, chunk)| {
-            for (k, f) in chunk.iter_mut().enumerate() {
-                let n = c * NODE_CHUNK + k;
+            // The chunk's node pointers (one more than its nodes: each node's slots end
+            // where the next one's start).
+            let ptr = &map.ptr[c * NODE_CHUNK..][..chunk.len() + 1];
+            for (f, w) in chunk.iter_mut().zip(ptr.windows(2)) {
                 let mut sum = [0.0; 3];
-                for &s in &map.slots[map.ptr[n] as usize..map.ptr[n + 1] as usize] {
+                for &s in &map.slots[w[0] as usize..w[1] as usize] {
                     let x = slab[s as usize];
                     sum[0] += x[0];
                     sum[1] += x[1];
