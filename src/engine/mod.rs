@@ -227,8 +227,14 @@ impl Engine {
     }
 }
 
-/// Nodes per parallel work item of the nodal loops (fixed: sums do not depend on threads).
+/// Nodes per partial sum of the nodal energy loop (fixed: sums do not depend on threads;
+/// changing it changes the rounding of ALLKE and ALLVD).
 pub const NODE_CHUNK: usize = 1024;
+
+/// Nodes per parallel work item of the nodal loops without sums (accelerations, positions,
+/// gather): any size gives the same bits. Smaller than [`NODE_CHUNK`] so that the 4143
+/// nodes of the 2D default example make 17 items for two threads, not 5 (3 : 2).
+pub const NODE_SPLIT: usize = 256;
 
 /// Scratch buffers of the time loop: sized once, rebuilt at will, never saved.
 pub struct Workspace {

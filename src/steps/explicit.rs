@@ -19,7 +19,7 @@ use crate::engine::block::PassInput;
 use crate::engine::boundary::{Constraint, StepConstraints};
 use crate::engine::loads::StepLoads;
 use crate::engine::time_increment::StableIncrement;
-use crate::engine::{Engine, Workspace, NODE_CHUNK};
+use crate::engine::{Engine, Workspace, NODE_CHUNK, NODE_SPLIT};
 use crate::error::RunError;
 use crate::geom::cross;
 use crate::model::{Amplitude, Model, Step};
@@ -258,17 +258,17 @@ pub fn accelerations(
         let (f_ext, f_int, m_ext, m_int, v, vr) =
             (&st.f_ext, &st.f_int, &st.m_ext, &st.m_int, &st.v, &st.vr);
         (
-            ws.v_next.par_chunks_mut(NODE_CHUNK),
-            ws.vr_next.par_chunks_mut(NODE_CHUNK),
-            st.a.par_chunks_mut(NODE_CHUNK),
-            st.ar.par_chunks_mut(NODE_CHUNK),
+            ws.v_next.par_chunks_mut(NODE_SPLIT),
+            ws.vr_next.par_chunks_mut(NODE_SPLIT),
+            st.a.par_chunks_mut(NODE_SPLIT),
+            st.ar.par_chunks_mut(NODE_SPLIT),
         )
             .into_par_iter()
             .enumerate()
             .for_each(|(c, (vn, vrn, a, ar))| {
                 // The chunk's slice of every input, cut to the chunk's length: the loops
                 // below then index within known bounds (no bounds checks in the hot loop).
-                let r = c * NODE_CHUNK..c * NODE_CHUNK + vn.len();
+                let r = c * NODE_SPLIT..c * NODE_SPLIT + vn.len();
                 let n = vn.len();
                 let (mass, alpha) = (&mass[r.clone()][..n], &alpha[r.clone()][..n]);
                 let (f_ext, f_int, v) = (&f_ext[r.clone()], &f_int[r.clone()], &v[r.clone()]);
@@ -288,7 +288,7 @@ pub fn accelerations(
                     let (m_ext, m_int, vr) = (&m_ext[r.clone()], &m_int[r.clone()], &vr[r]);
                     let (m_ext, m_int, vr) = (&m_ext[..n], &m_int[..n], &vr[..n]);
                     let (inertia, ar, vrn) =
-                        (&inertia[c * NODE_CHUNK..][..n], &mut ar[..n], &mut vrn[..n]);
+                        (&inertia[c * NODE_SPLIT..][..n], &mut ar[..n], &mut vrn[..n]);
                     for k in 0..n {
                         let alpha_n = alpha[k] + global;
                         for d in 0..3 {
@@ -665,17 +665,17 @@ pub fn advance(
         let rot = engine.has_rotations;
         let (v, vr) = (&st.v, &st.vr);
         (
-            st.u.par_chunks_mut(NODE_CHUNK),
-            st.du.par_chunks_mut(NODE_CHUNK),
-            st.ur.par_chunks_mut(NODE_CHUNK),
-            st.dur.par_chunks_mut(NODE_CHUNK),
+            st.u.par_chunks_mut(NODE_SPLIT),
+            st.du.par_chunks_mut(NODE_SPLIT),
+            st.ur.par_chunks_mut(NODE_SPLIT),
+            st.dur.par_chunks_mut(NODE_SPLIT),
         )
             .into_par_iter()
             .enumerate()
             .for_each(|(c, (u, du, ur, dur))| {
                 // Slices of the chunk's length: no bounds checks in the loops.
                 let n = u.len();
-                let (v, du) = (&v[c * NODE_CHUNK..][..n], &mut du[..n]);
+                let (v, du) = (&v[c * NODE_SPLIT..][..n], &mut du[..n]);
                 for k in 0..n {
                     for d in 0..3 {
                         du[k][d] = dt * v[k][d];
@@ -683,7 +683,7 @@ pub fn advance(
                     }
                 }
                 if rot {
-                    let (vr, ur, dur) = (&vr[c * NODE_CHUNK..][..n], &mut ur[..n], &mut dur[..n]);
+                    let (vr, ur, dur) = (&vr[c * NODE_SPLIT..][..n], &mut ur[..n], &mut dur[..n]);
                     for k in 0..n {
                         for d in 0..3 {
                             dur[k][d] = dt * vr[k][d];
@@ -799,12 +799,12 @@ fn internal_forces(
 }
 
 fn gather(slab: &[[f64; 3]], map: &crate::engine::GatherMap, out: &mut [[f64; 3]]) {
-    out.par_chunks_mut(NODE_CHUNK)
+    out.par_chunks_mut(NODE_SPLIT)
         .enumerate()
         .for_each(|(c, chunk)| {
             // The chunk's node pointers (one more than its nodes: each node's slots end
             // where the next one's start).
-            let ptr = &map.ptr[c * NODE_CHUNK..][..chunk.len() + 1];
+            let ptr = &map.ptr[c * NODE_SPLIT..][..chunk.len() + 1];
             for (f, w) in chunk.iter_mut().zip(ptr.windows(2)) {
                 let mut sum = [0.0; 3];
                 for &s in &map.slots[w[0] as usize..w[1] as usize] {
