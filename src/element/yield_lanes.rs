@@ -56,30 +56,21 @@ pub(super) fn accepted<S: Lanes>(
     let t = trial;
     let (three, zero) = (s.splat(3.0), s.splat(0.0));
     let sum = s.add(s.add(t[0], t[1]), t[2]);
-    // (3/2) x : x of a deviator in Voigt order: both laws' q^2, same operations.
-    let q2 = |x: [S::V; 6]| {
-        let normal = s.add(
-            s.add(s.mul(x[0], x[0]), s.mul(x[1], x[1])),
-            s.mul(x[2], x[2]),
-        );
-        let shear = s.add(
-            s.add(s.mul(x[3], x[3]), s.mul(x[4], x[4])),
-            s.mul(x[5], x[5]),
-        );
-        s.mul(s.splat(1.5), s.add(normal, s.mul(s.splat(2.0), shear)))
-    };
     let mut ok = 0;
     if dp != 0 {
         // drucker_prager::Invariants::of and admissible_invariants' first test.
         let p = s.div(s.mul(s.splat(-1.0), sum), three);
-        let q2 = q2([
-            s.add(t[0], p),
-            s.add(t[1], p),
-            s.add(t[2], p),
-            t[3],
-            t[4],
-            t[5],
-        ]);
+        let q2 = q2(
+            s,
+            [
+                s.add(t[0], p),
+                s.add(t[1], p),
+                s.add(t[2], p),
+                t[3],
+                t[4],
+                t[5],
+            ],
+        );
         let strength = s.add(s.mul(p, ld(&tan_beta)), ld(&cohesion));
         let bound = s.mul(ld(&ratio), strength);
         ok |= dp & s.le_mask(zero, strength) & s.le_mask(q2, s.mul(bound, bound));
@@ -88,16 +79,36 @@ pub(super) fn accepted<S: Lanes>(
         // von_mises::relative_deviator, equivalent_squared, q^2 <= sigma_y^2.
         let mean = s.div(sum, three);
         let a: [S::V; 6] = std::array::from_fn(|k| ld(&back[k]));
-        let q2 = q2([
-            s.sub(s.sub(t[0], mean), a[0]),
-            s.sub(s.sub(t[1], mean), a[1]),
-            s.sub(s.sub(t[2], mean), a[2]),
-            s.sub(t[3], a[3]),
-            s.sub(t[4], a[4]),
-            s.sub(t[5], a[5]),
-        ]);
+        let q2 = q2(
+            s,
+            [
+                s.sub(s.sub(t[0], mean), a[0]),
+                s.sub(s.sub(t[1], mean), a[1]),
+                s.sub(s.sub(t[2], mean), a[2]),
+                s.sub(t[3], a[3]),
+                s.sub(t[4], a[4]),
+                s.sub(t[5], a[5]),
+            ],
+        );
         let sy = ld(&yield_stress);
         ok |= mises & s.le_mask(q2, s.mul(sy, sy));
     }
     ok
+}
+
+/// (3/2) x : x of a deviator in Voigt order: both laws' q^2, same operations. A function,
+/// not a closure: a closure is compiled without the backend's target features, so its
+/// intrinsics became calls (measured: 6.4 % of the 2D default example's time in
+/// out-of-line `_mm512_mul_pd` and `_mm512_add_pd`).
+#[inline(always)]
+fn q2<S: Lanes>(s: S, x: [S::V; 6]) -> S::V {
+    let normal = s.add(
+        s.add(s.mul(x[0], x[0]), s.mul(x[1], x[1])),
+        s.mul(x[2], x[2]),
+    );
+    let shear = s.add(
+        s.add(s.mul(x[3], x[3]), s.mul(x[4], x[4])),
+        s.mul(x[5], x[5]),
+    );
+    s.mul(s.splat(1.5), s.add(normal, s.mul(s.splat(2.0), shear)))
 }
