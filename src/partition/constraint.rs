@@ -145,24 +145,18 @@ pub(super) fn collect(model: &Model, engine: &Engine) -> Vec<Constraint> {
         ));
     }
     for cp in &model.contact_pairs {
-        let nodes = [&cp.slave, &cp.master]
-            .into_iter()
-            .filter_map(|s| model.surfaces.get(s))
-            .flat_map(|s| crate::engine::prepare::surface_nodes(model, s))
-            .collect();
         out.push(constraint(
             ConstraintKind::ContactPair,
             cp.name.clone(),
-            nodes,
+            surfaces_nodes(model, [&cp.slave, &cp.master]),
         ));
     }
     for tie in &model.ties {
-        let nodes = [&tie.slave, &tie.master]
-            .into_iter()
-            .filter_map(|s| model.surfaces.get(s))
-            .flat_map(|s| crate::engine::prepare::surface_nodes(model, s))
-            .collect();
-        out.push(constraint(ConstraintKind::Tie, tie.name.clone(), nodes));
+        out.push(constraint(
+            ConstraintKind::Tie,
+            tie.name.clone(),
+            surfaces_nodes(model, [&tie.slave, &tie.master]),
+        ));
     }
     for (i, eq) in model.equations.iter().enumerate() {
         let nodes = eq.terms.iter().map(|t| t.node).collect();
@@ -173,6 +167,15 @@ pub(super) fn collect(model: &Model, engine: &Engine) -> Vec<Constraint> {
         ));
     }
     out
+}
+
+/// The nodes of a pair's two surfaces (slave and master; repeats removed by `constraint`).
+fn surfaces_nodes(model: &Model, names: [&String; 2]) -> Vec<usize> {
+    names
+        .into_iter()
+        .filter_map(|s| model.surfaces.get(s))
+        .flat_map(|s| crate::engine::prepare::surface_nodes(model, s))
+        .collect()
 }
 
 fn constraint(kind: ConstraintKind, name: String, mut nodes: Vec<usize>) -> Constraint {

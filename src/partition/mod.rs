@@ -176,19 +176,7 @@ impl Partition {
 
 /// For every node, the units with an element on it (ascending, no repeats).
 fn node_units(engine: &Engine, units: &Units) -> Vec<Vec<u32>> {
-    let mesh = &engine.mesh;
-    let mut out = vec![Vec::new(); engine.node_count()];
-    for e in 0..mesh.element_count() {
-        let u = units.of_element[e];
-        for &n in mesh.element_nodes(e) {
-            out[n as usize].push(u);
-        }
-    }
-    for list in &mut out {
-        list.sort_unstable();
-        list.dedup();
-    }
-    out
+    per_node(engine, &units.of_element)
 }
 
 /// The mean of the element centroids of each unit (reference coordinates).
@@ -214,11 +202,17 @@ fn unit_centroids(engine: &Engine, units: &Units) -> Vec<[f64; 3]> {
 
 /// For every node, the ranks whose elements touch it, ascending.
 fn node_ranks(engine: &Engine, element_rank: &[u32]) -> Vec<Vec<u32>> {
+    per_node(engine, element_rank)
+}
+
+/// For every node, the labels (`of_element[e]`) of the elements on it, ascending, no
+/// repeats.
+fn per_node(engine: &Engine, of_element: &[u32]) -> Vec<Vec<u32>> {
     let mesh = &engine.mesh;
     let mut out = vec![Vec::new(); engine.node_count()];
-    for (e, &r) in element_rank.iter().enumerate() {
+    for (e, &label) in of_element.iter().enumerate() {
         for &n in mesh.element_nodes(e) {
-            out[n as usize].push(r);
+            out[n as usize].push(label);
         }
     }
     for list in &mut out {
@@ -246,25 +240,23 @@ fn subdomains(
             out[element_rank[elements[0]] as usize].chunks += 1;
         }
     }
-    let mut with: Vec<Vec<Vec<usize>>> = vec![vec![Vec::new(); ranks]; ranks];
+    // Per rank, its neighbours in rank order (a map: a ranks x ranks table would be 4e9
+    // entries at the 65536 ranks `build` accepts).
+    let mut with: Vec<std::collections::BTreeMap<u32, Vec<usize>>> =
+        vec![Default::default(); ranks];
     for (n, list) in node_ranks.iter().enumerate() {
         for &r in list {
             out[r as usize].nodes.push(n);
             if list.len() > 1 {
                 out[r as usize].shared.push(n);
                 for &q in list.iter().filter(|&&q| q != r) {
-                    with[r as usize][q as usize].push(n);
+                    with[r as usize].entry(q).or_default().push(n);
                 }
             }
         }
     }
     for (r, row) in with.into_iter().enumerate() {
-        out[r].neighbours = row
-            .into_iter()
-            .enumerate()
-            .filter(|(_, nodes)| !nodes.is_empty())
-            .map(|(q, nodes)| (q as u32, nodes))
-            .collect();
+        out[r].neighbours = row.into_iter().collect();
     }
     out
 }
